@@ -183,9 +183,15 @@ struct MemberFlanks {
   Hand hand = Hand::left;
   int teeth = 0;
   Cutter cutter;
-  MachineSettings machine;   ///< as given or as derived
+  MachineSettings machine;   ///< as given or as derived; with coast_machine the drive flank's
+  /// The coast flank's own settings when the flanks are cut separately (a fixed-setting or a
+  /// synthesized pinion); absent: `machine` cuts both.
+  std::optional<MachineSettings> coast_machine;
   bool machine_derived = false;
   FlankGrid drive, coast;
+  const MachineSettings& machine_of(FlankSide s) const {
+    return s == FlankSide::coast && coast_machine ? *coast_machine : machine;
+  }
   const FlankGrid& flank(FlankSide s) const { return s == FlankSide::drive ? drive : coast; }
   FlankGrid& flank(FlankSide s) { return s == FlankSide::drive ? drive : coast; }
 };
@@ -236,7 +242,24 @@ struct EaseOff {
   int rows = 0, cols = 0;
   std::vector<double> u, v;
   std::vector<double> value;  ///< m; NaN where no conjugate point of the gear exists (outside its flank)
+  /// rad: the pinion rotation (from the mesh position) at which the node meets its conjugate point:
+  /// the level lines of `roll` are the contact lines of the conjugate pair; NaN as `value`.
+  std::vector<double> roll;
+  double mean_gap = 0.0;  ///< m: the gap at the mean point before the alignment (a tooth-thickness change)
+  double gear_phase = 0.0;  ///< rad: the gear's rotation at the mesh position (the pitch meeting this side)
 };
+
+/// The bearing contact of a flank pair at the pinion's mean point, from the second-order part of the
+/// ease-off and the separation of the flanks across their conjugate contact lines there (docs/flanks.md,
+/// "Local synthesis").
+struct BearingContact {
+  double path_angle = 0.0;      ///< rad, against the profile direction, positive toward the heel
+  double ellipse_length = 0.0;  ///< m, major axis at the deformation (infinite: no localisation)
+  double te_amplitude = 0.0;    ///< rad of gear rotation half a pinion pitch from the mean contact
+  double slope_profile = 0.0, slope_face = 0.0;  ///< the ease-off's gradient at the mean point (m/m)
+};
+BearingContact bearing_contact(const Blank& b, const FlankGrid& pinion_flank, const FlankGrid& gear_flank, const EaseOff& e,
+                               double deformation);
 
 // ---------------------------------------------------------------------------------------------
 // The whole set
@@ -435,9 +458,20 @@ double gear_mesh_phase(const Blank& b);
 struct DerivedSet {
   Cutter gear_cutter, pinion_cutter;
   MachineSettings gear_machine, pinion_machine;
+  std::optional<MachineSettings> pinion_coast_machine;  ///< from local synthesis (flanks cut separately)
   double generating_tilt = 0.0;  ///< tau: the cradle axis against the normal of the pitch plane, rad
 };
 DerivedSet derive_settings(const GearSet& g, const Blank& b);
+
+/// The cutter and settings a member is cut with: as given, or derived (`derived`: derive_settings(g, b)
+/// computed by the caller once for both members; std::nullopt: computed here when needed).
+struct MemberSettings {
+  Cutter cutter;
+  MachineSettings machine;
+  std::optional<MachineSettings> coast_machine;
+};
+bool needs_derived_settings(const GearSet& g);
+MemberSettings settings_for(const GearSet& g, const Blank& b, MemberId m, const std::optional<DerivedSet>& derived);
 
 // ---------------------------------------------------------------------------------------------
 // Additions of helper B2 (issue 5): the whole stage on a given blank.
@@ -445,6 +479,20 @@ DerivedSet derive_settings(const GearSet& g, const Blank& b);
 /// generate_flanks on a blank computed (or adjusted) by the caller, e.g. for studies of the blank
 /// geometry; `blank` must belong to `g` (compute_blank(g) gives the nominal one).
 GearSetFlanks generate_flanks(const GearSet& g, const Blank& blank, const FlankOptions& opt = {});
+
+/// Turns a grid about +z (points and normals; FlankGrid::phase records it).
+void turn(FlankGrid& g, double angle);
+/// Turns a member's two flanks (each by whole pitches, then both together) so that they bound tooth 1,
+/// centred on +x at the mean point; throws InputError for a pointed tooth.
+void place_tooth(MemberFlanks& f, const Blank& b);
+
+/// The pinion settings of local synthesis (docs/flanks.md, "Local synthesis"): for each flank with a
+/// target, the mate's settings and blade changed (radial setting, cradle angle, point radius, blade
+/// angle, ratio of roll, second-order modified roll) so that the pinion keeps its mean point and its
+/// ease-off has zero slope and the second-order form of the target there. d holds the mate's settings
+/// on entry and the synthesized ones on return (the drive flank's in pinion_machine, the coast flank's
+/// in pinion_coast_machine).
+void synthesize_pinion(const GearSet& g, const Blank& b, DerivedSet& d);
 
 }  // namespace flank
 }  // namespace bevelsim

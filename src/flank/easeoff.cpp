@@ -65,6 +65,7 @@ EaseOff ease_off(const Blank& b, const MemberFlanks& pinion, const MemberFlanks&
   out.v = P.v;
   const std::size_t N = P.points.size();
   out.value.assign(N, std::numeric_limits<double>::quiet_NaN());
+  out.roll = out.value;
   if (N == 0 || G.points.empty()) return out;
 
   const Machine Mg(gear.machine, gear.cutter, gear.teeth);
@@ -262,8 +263,13 @@ EaseOff ease_off(const Blank& b, const MemberFlanks& pinion, const MemberFlanks&
     throw NumericalError(std::string("ease-off, ") + (side == FlankSide::drive ? "drive" : "coast") +
                          " side: no conjugate point of the gear at the pinion's mean point (the flanks do not mesh "
                          "in the nominal assembly)");
+  out.mean_gap = tm;
+  out.gear_phase = phi20;
   for (std::size_t q = 0; q < N; ++q)
-    if (std::isfinite(t_raw[q])) out.value[q] = t_raw[q] - tm * grot[q] / gm;
+    if (std::isfinite(t_raw[q])) {
+      out.value[q] = t_raw[q] - tm * grot[q] / gm;
+      out.roll[q] = sol[q](nv - 2);
+    }
   return out;
 }
 

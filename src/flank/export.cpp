@@ -240,19 +240,24 @@ void member_h5(const h5::File& f, const MemberFlanks& m) {
                                                 {"flankrem_angle", b->flankrem_angle}, {"flankrem_height", b->flankrem_height}};
     for (const auto& [k, x] : v) h5::write_attr(f, g, p + k, x);
   }
-  const MachineSettings& s = m.machine;
-  h5::write_attr(f, g, "machine_method", std::string(s.method == MachiningMethod::generated ? "generated" : "formate"));
-  const std::pair<const char*, double> v[] = {
-      {"radial_setting", s.radial_setting}, {"cradle_angle", s.cradle_angle}, {"tilt", s.tilt}, {"swivel", s.swivel},
-      {"machine_root_angle", s.machine_root_angle}, {"machine_center_to_back", s.machine_center_to_back},
-      {"sliding_base", s.sliding_base}, {"blank_offset", s.blank_offset}, {"ratio_of_roll", s.ratio_of_roll}};
-  for (const auto& [k, x] : v) h5::write_attr(f, g, std::string("machine_") + k, x);
-  const std::pair<const char*, const std::vector<double>*> poly[] = {{"modified_roll", &s.modified_roll},
-                                                                     {"helical_motion", &s.helical_motion},
-                                                                     {"radial_motion", &s.radial_motion},
-                                                                     {"tilt_motion", &s.tilt_motion}};
-  for (const auto& [k, x] : poly)
-    if (!x->empty()) h5::write_attr(f, g, std::string("machine_") + k, *x);
+  // the settings of both flanks, or (a pinion cut flank by flank) the drive flank's as machine_* and the
+  // coast flank's as coast_machine_*
+  auto settings = [&](const std::string& prefix, const MachineSettings& s) {
+    h5::write_attr(f, g, prefix + "method", std::string(s.method == MachiningMethod::generated ? "generated" : "formate"));
+    const std::pair<const char*, double> v[] = {
+        {"radial_setting", s.radial_setting}, {"cradle_angle", s.cradle_angle}, {"tilt", s.tilt}, {"swivel", s.swivel},
+        {"machine_root_angle", s.machine_root_angle}, {"machine_center_to_back", s.machine_center_to_back},
+        {"sliding_base", s.sliding_base}, {"blank_offset", s.blank_offset}, {"ratio_of_roll", s.ratio_of_roll}};
+    for (const auto& [k, x] : v) h5::write_attr(f, g, prefix + k, x);
+    const std::pair<const char*, const std::vector<double>*> poly[] = {{"modified_roll", &s.modified_roll},
+                                                                       {"helical_motion", &s.helical_motion},
+                                                                       {"radial_motion", &s.radial_motion},
+                                                                       {"tilt_motion", &s.tilt_motion}};
+    for (const auto& [k, x] : poly)
+      if (!x->empty()) h5::write_attr(f, g, prefix + k, *x);
+  };
+  settings("machine_", m.machine);
+  if (m.coast_machine) settings("coast_machine_", *m.coast_machine);
   h5::write_attr(f, g, "units", std::string("SI: m, rad; motion coefficients per rad^k"));
   for (FlankSide side : {FlankSide::drive, FlankSide::coast})
     if (m.flank(side).rows > 0) grid_h5(f, g + "/" + side_name(side), m.flank(side));
@@ -273,6 +278,13 @@ void ease_off_h5(const h5::File& f, const EaseOff& e) {
   h5::write_attr(f, g + "/v", "units", std::string("1"));
   h5::write_dataset(f, g + "/value", {static_cast<std::size_t>(e.rows), static_cast<std::size_t>(e.cols)}, e.value.data(), true);
   h5::write_attr(f, g + "/value", "units", std::string("m"));
+  if (e.roll.size() == e.value.size()) {
+    h5::write_dataset(f, g + "/roll", {static_cast<std::size_t>(e.rows), static_cast<std::size_t>(e.cols)}, e.roll.data(), true);
+    h5::write_attr(f, g + "/roll", "units", std::string("rad"));
+    h5::write_attr(f, g + "/roll", "long_name",
+                   std::string("pinion rotation from the mesh position at which the node meets its conjugate point: its "
+                               "level lines are the contact lines of the conjugate pair"));
+  }
 }
 
 // ---- STL ----

@@ -31,6 +31,8 @@ std::size_t mean_node(const FlankGrid& g, const MemberBlank& mb) {
   return best;
 }
 
+}  // namespace
+
 void turn(FlankGrid& g, double a) {
   const Eigen::Matrix3d R = Eigen::AngleAxisd(a, V3::UnitZ()).toRotationMatrix();
   for (auto& p : g.points) p = R * p;
@@ -38,8 +40,11 @@ void turn(FlankGrid& g, double a) {
   g.phase += a;
 }
 
+namespace {
 double polar(const V3& p) { return std::atan2(p.y(), p.x()); }
 double tangential(const V3& p, const V3& n) { return (V3::UnitZ().cross(p)).normalized().dot(n); }
+
+}  // namespace
 
 /// Turns the two flanks (each by whole pitches, then both together) so that they bound one tooth,
 /// tooth 1, centred on +x at the mean point; checks that the tooth is not pointed at the face cone.
@@ -83,8 +88,6 @@ void place_tooth(MemberFlanks& f, const Blank& b) {
   }
 }
 
-}  // namespace
-
 namespace {
 
 GearSetFlanks generate_flanks_impl(const GearSet& g, const Blank& blank, const FlankOptions& opt);
@@ -118,18 +121,22 @@ GearSetFlanks generate_flanks_impl(const GearSet& g, const Blank& blank, const F
   GearSetFlanks out;
   out.blank = blank;
   const Blank& b = out.blank;
+  // derived settings once for both members (local synthesis runs trial generations)
+  std::optional<DerivedSet> derived;
+  if (needs_derived_settings(g)) derived = derive_settings(g, b);
   for (MemberId m : {MemberId::pinion, MemberId::gear}) {
     MemberFlanks& f = m == MemberId::pinion ? out.pinion : out.gear;
     const Member& mem = m == MemberId::pinion ? g.pinion : g.gear;
     f.member = m;
     f.hand = b.member(m).hand;
     f.teeth = b.member(m).teeth;
-    f.cutter = cutter_for(g, b, m);
-    f.machine = machine_for(g, b, m, f.cutter);
+    const MemberSettings s = settings_for(g, b, m, derived);
+    f.cutter = s.cutter;
+    f.machine = s.machine;
+    f.coast_machine = s.coast_machine;
     f.machine_derived = !mem.machine.has_value();
-    const Machine machine(f.machine, f.cutter, f.teeth);
-    f.drive = generate_flank(b, m, FlankSide::drive, machine, opt);
-    f.coast = generate_flank(b, m, FlankSide::coast, machine, opt);
+    f.drive = generate_flank(b, m, FlankSide::drive, Machine(f.machine_of(FlankSide::drive), f.cutter, f.teeth), opt);
+    f.coast = generate_flank(b, m, FlankSide::coast, Machine(f.machine_of(FlankSide::coast), f.cutter, f.teeth), opt);
     place_tooth(f, b);
     if (opt.apply_modifications) {
       apply_modifications(f.drive, g);

@@ -328,6 +328,10 @@ DerivedSet derive_settings(const GearSet& g, const Blank& b) {
       depth_gear += more_gear;
       c.H += more_gear + more_pinion;
     }
+    if (g.pinion.synthesis) {
+      if (g.pinion.cutter) d.pinion_cutter = *g.pinion.cutter;  // used at the imitating cradle's place
+      synthesize_pinion(g, b, d);
+    }
     return d;
   }
   if (g.gear.machine && needs_mate_check(c.machine) && !g.pinion.machine)
@@ -338,25 +342,46 @@ DerivedSet derive_settings(const GearSet& g, const Blank& b) {
   const MachineSettings pm = mate_pinion_machine(b, c, !gear_left);
   // the mate of a left-hand gear is a right-hand pinion
   d.pinion_machine = gear_left ? pm : mirrored(pm);
+  if (g.pinion.synthesis) {
+    if (g.pinion.cutter) d.pinion_cutter = *g.pinion.cutter;  // used at the mate's place
+    synthesize_pinion(g, b, d);
+  }
   return d;
 }
 
-Cutter cutter_for(const GearSet& g, const Blank& b, MemberId m) {
-  const Member& mem = m == MemberId::pinion ? g.pinion : g.gear;
-  // a derived Formate gear's tool is the given one made deeper (the same cones, derive_settings)
-  const bool deepened = m == MemberId::gear && !g.gear.machine && g.gear.machining == MachiningMethod::formate;
-  if (mem.cutter && !deepened) return *mem.cutter;
-  const DerivedSet d = derive_settings(g, b);
-  return m == MemberId::pinion ? d.pinion_cutter : d.gear_cutter;
+bool needs_derived_settings(const GearSet& g) {
+  return !g.pinion.cutter || !g.pinion.machine || !g.gear.cutter || !g.gear.machine;
 }
 
-MachineSettings machine_for(const GearSet& g, const Blank& b, MemberId m, const Cutter& /*c*/) {
+MemberSettings settings_for(const GearSet& g, const Blank& b, MemberId m, const std::optional<DerivedSet>& derived) {
   const Member& mem = m == MemberId::pinion ? g.pinion : g.gear;
-  if (mem.machine) return *mem.machine;
+  std::optional<DerivedSet> own;
+  const bool need = !mem.machine || !mem.cutter;
+  if (need && !derived) own = derive_settings(g, b);
+  const DerivedSet* d = need ? (derived ? &*derived : &*own) : nullptr;
+  MemberSettings s;
+  // a derived Formate gear's tool is the given one made deeper (the same cones), a synthesized
+  // pinion's the given or mate's with its blades changed (derive_settings)
+  const bool changed = m == MemberId::gear ? !g.gear.machine && g.gear.machining == MachiningMethod::formate
+                                           : !g.pinion.machine && g.pinion.synthesis.has_value();
+  if (mem.cutter && !changed) s.cutter = *mem.cutter;
+  else s.cutter = m == MemberId::pinion ? d->pinion_cutter : d->gear_cutter;
   // The derived machine places the generating gear; it does not depend on the blades of the member's
   // own cutter (a given pinion cutter is used at the mate's place: an approximate mate).
-  const DerivedSet d = derive_settings(g, b);
-  return m == MemberId::pinion ? d.pinion_machine : d.gear_machine;
+  if (mem.machine) {
+    s.machine = *mem.machine;
+    s.coast_machine = mem.coast_machine;
+  } else {
+    s.machine = m == MemberId::pinion ? d->pinion_machine : d->gear_machine;
+    if (m == MemberId::pinion) s.coast_machine = d->pinion_coast_machine;
+  }
+  return s;
+}
+
+Cutter cutter_for(const GearSet& g, const Blank& b, MemberId m) { return settings_for(g, b, m, std::nullopt).cutter; }
+
+MachineSettings machine_for(const GearSet& g, const Blank& b, MemberId m, const Cutter& /*c*/) {
+  return settings_for(g, b, m, std::nullopt).machine;
 }
 
 }  // namespace bevelsim::flank

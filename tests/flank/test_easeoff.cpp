@@ -17,21 +17,14 @@
 
 #include "bevelsim/error.hpp"
 #include "bevelsim/flank.hpp"
+#include "support/gear_sets.hpp"
 
 using namespace bevelsim;
 using namespace bevelsim::flank;
 
 namespace {
 
-GearSet conjugate_set() {
-  GearSet g = load_gear_set(std::string(BEVELSIM_SOURCE_DIR) + "/data/examples/spiral_bevel.toml");
-  g.pinion.cutter.reset();
-  g.gear.cutter.reset();
-  g.pinion.machine.reset();
-  g.gear.machine.reset();
-  g.modifications.clear();
-  return g;
-}
+GearSet conjugate_set() { return test::derived_example("spiral_bevel.toml"); }
 
 FlankOptions small() {
   FlankOptions o;

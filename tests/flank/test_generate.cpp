@@ -18,6 +18,7 @@
 
 #include "bevelsim/error.hpp"
 #include "bevelsim/flank.hpp"
+#include "support/gear_sets.hpp"
 
 using namespace bevelsim;
 using namespace bevelsim::flank;
@@ -26,15 +27,7 @@ using V3 = Eigen::Vector3d;
 namespace {
 
 /// The bundled spiral bevel set with every cutter and setting derived and no modifications.
-GearSet derived_set() {
-  GearSet g = load_gear_set(std::string(BEVELSIM_SOURCE_DIR) + "/data/examples/spiral_bevel.toml");
-  g.pinion.cutter.reset();
-  g.gear.cutter.reset();
-  g.pinion.machine.reset();
-  g.gear.machine.reset();
-  g.modifications.clear();
-  return g;
-}
+GearSet derived_set() { return test::derived_example("spiral_bevel.toml"); }
 
 struct Set {
   GearSet g;

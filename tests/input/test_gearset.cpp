@@ -102,6 +102,28 @@ TEST(GearSet, CrossFieldChecks) {
                 .gear.machining,
             MachiningMethod::formate);
   EXPECT_FALSE(ok.gear.machining.has_value());
+  // local synthesis and per-flank pinion settings
+  const std::string gear = "[gear]\nteeth = 40\nface_width = \"30 mm\"\nmaterial = \"steel\"\n";
+  const std::string machine = "radial_setting = \"80 mm\"\nmachine_root_angle = \"20 deg\"\nratio_of_roll = 3.5\n";
+  const GearSet syn = load(base + gear +
+                           "[pinion.synthesis]\ndeformation = \"5 um\"\n[pinion.synthesis.coast]\npath_angle = \"-25 deg\"\n"
+                           "ellipse_length = \"10 mm\"\nte_amplitude = \"50 urad\"\n" + rest);
+  ASSERT_TRUE(syn.pinion.synthesis.has_value());
+  EXPECT_FALSE(syn.pinion.synthesis->drive.has_value());
+  ASSERT_TRUE(syn.pinion.synthesis->coast.has_value());
+  EXPECT_DOUBLE_EQ(syn.pinion.synthesis->coast->path_angle, -25.0 * pi / 180.0);
+  EXPECT_DOUBLE_EQ(syn.pinion.synthesis->coast->ellipse_length, 0.010);
+  EXPECT_DOUBLE_EQ(syn.pinion.synthesis->coast->te_amplitude, 50e-6);
+  EXPECT_DOUBLE_EQ(syn.pinion.synthesis->deformation, 5e-6);
+  fails(gear + "[pinion.synthesis]\n", "pinion.synthesis.drive", "nothing to synthesize");
+  fails(gear + "[pinion.machine]\n" + machine + "[pinion.synthesis.drive]\npath_angle = \"30 deg\"\nellipse_length = \"10 mm\"\n"
+        "te_amplitude = \"40 urad\"\n", "pinion.synthesis", "derives the pinion settings");
+  fails(gear + "[pinion.coast_machine]\n" + machine, "pinion.coast_machine", "need [pinion.machine]");
+  const GearSet two = load(base + gear + "[pinion.machine]\n" + machine + "[pinion.coast_machine]\n" +
+                           "radial_setting = \"81 mm\"\nmachine_root_angle = \"20 deg\"\nratio_of_roll = 3.4\n" + rest);
+  ASSERT_TRUE(two.pinion.coast_machine.has_value());
+  EXPECT_DOUBLE_EQ(two.pinion.coast_machine->radial_setting, 0.081);
+  EXPECT_DOUBLE_EQ(two.pinion.machine->radial_setting, 0.080);
   fails("[gear]\nteeth = 40\nface_width = \"30 mm\"\nmaterial = \"steel\"\n[[modifications]]\nmember = \"gear\"\ntype = \"topography\"\nfile = \"nope.csv\"\n",
         "modifications[1].file", "no such file");
 }

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <numbers>
 #include <string>
 
 #include "bevelsim/error.hpp"
@@ -94,9 +95,9 @@ int cmd_flanks(Args args) {
   dense.face_points = 2 * opt.face_points - 1;
   for (MemberId m : {MemberId::pinion, MemberId::gear}) {
     const flank::MemberFlanks& mf = f.member(m);
-    const flank::Machine machine(mf.machine, mf.cutter, mf.teeth);
     for (FlankSide s : {FlankSide::drive, FlankSide::coast}) {
       const flank::FlankGrid& grid = mf.flank(s);
+      const flank::Machine machine(mf.machine_of(s), mf.cutter, mf.teeth);
       flank::FlankGrid ref = flank::generate_flank(f.blank, m, s, machine, dense);
       // placed like the grid: generate_flanks turns tooth 1 about the member axis by grid.phase
       const Eigen::Matrix3d turn =
@@ -155,6 +156,21 @@ int cmd_flanks(Args args) {
       std::printf("  ease-off %s: no flank node with a conjugate gear point", side_name(e->side));
     if (lo[1] <= hi[1]) std::printf("; fillet rows %.2f ... %.2f um", lo[1] * 1e6, hi[1] * 1e6);
     std::printf("\n");
+    // the bearing contact at the mean point that the ease-off gives (flank.hpp, bearing_contact)
+    const double deformation = g.pinion.synthesis ? g.pinion.synthesis->deformation : 6.35e-6;
+    try {
+      const flank::BearingContact bc = flank::bearing_contact(f.blank, pg, f.gear.flank(e->side), *e, deformation);
+      if (std::isfinite(bc.ellipse_length))
+        std::printf("  bearing contact %s at the mean point: path %.1f deg from the profile, ellipse %.2f mm at %.2f um, "
+                    "TE parabola %.1f urad (gear) half a pitch away\n",
+                    side_name(e->side), bc.path_angle * 180.0 / std::numbers::pi, bc.ellipse_length * 1e3, deformation * 1e6,
+                    bc.te_amplitude * 1e6);
+      else
+        std::printf("  bearing contact %s at the mean point: line contact (no ease-off along the contact lines)\n",
+                    side_name(e->side));
+    } catch (const Error& x) {
+      std::printf("  bearing contact %s: not evaluated (%s)\n", side_name(e->side), x.what());
+    }
   }
 
   flank::write_flanks_hdf5(f, out / "flanks.h5");

@@ -1,0 +1,423 @@
+// Local synthesis of the pinion for a chosen bearing contact (issue 5 item 3), and the bearing contact
+// of a flank pair read from its ease-off.
+//
+// Method (docs/flanks.md, "Local synthesis"; the idea of Litvin & Fuentes, "Gear Geometry and Applied
+// Theory", 2nd ed. 2004, ch. 21.5-21.7 (local synthesis at the mean contact point: path direction,
+// contact-ellipse length, parabolic function of transmission errors), carried out numerically on the
+// generated surfaces instead of with the closed-form curvature relations):
+//  * The ease-off E (easeoff.cpp: the gap along the pinion normal between the pinion flank and the
+//    conjugate of the gear flank, aligned by rotation) is fitted near the mean point M by a cubic in
+//    the tangent-plane coordinates (x along the profile, y along the face toward the heel); its
+//    gradient and Hessian H at M describe the contact there. The conjugate pair touches along the
+//    level lines of the roll phi1 (EaseOff::roll); with e_m = grad phi1 / |grad phi1| across them and
+//    e_l along them, the contact at roll phi1 is where E is least on its line. For the quadratic form
+//    E = 1/2 (A_mm m^2 + 2 A_ml m l + A_ll l^2):
+//      the path runs along e_m - (A_ml / A_ll) e_l;
+//      the contact ellipse at the separation delta has the major axis 2 sqrt(2 delta / A_ll);
+//      the transmission error (pinion rotation) is (A_mm - A_ml^2 / A_ll) m^2 / (2 g) with
+//      m = phi1 / |grad phi1| and g = |(z x M) . n| the gap per radian of pinion rotation.
+//    `bearing_contact` reads these three from an ease-off, and inverting them gives the target H.
+//    This neglects the separation of the conjugate surfaces across their contact lines against that of
+//    the ease-off (valid where the relative curvature across the lines is much larger than H, i.e. for
+//    a localised contact); tests check the result with a separation-based contact analysis.
+//  * Six pinion parameters per flank, from the mate's (derive_settings): radial setting, cradle angle,
+//    the point radius and the blade angle of the blade that cuts this flank, the ratio of roll and the
+//    second-order modified roll coefficient. Six conditions: the gap at M before the alignment as the
+//    mate's (the tooth thickness kept), zero ease-off slope at M (two: the mean contact at M, the TE
+//    parabola's vertex there) and the target H (three). Damped Newton with a finite-difference Jacobian
+//    on trial generations of a 21 x 33 flank grid without fillet.
+//  * A completing cut (one cutter centre for both flanks) cannot give each flank its own lengthwise
+//    crowning without thinning the tooth, so each flank gets its own settings (the fixed-setting
+//    method of pinion finishing): MemberFlanks::coast_machine. The cutter keeps two blades; each flank
+//    is cut by one of them, at its own settings.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "bevelsim/error.hpp"
+#include "bevelsim/flank.hpp"
+
+namespace bevelsim::flank {
+namespace {
+
+using V3 = Eigen::Vector3d;
+
+// Half-width of the fitted region around the mean point in normalised u and v. The synthesized ease-off
+// has strong fourth-order terms: a fit over +-0.6 gave the TE parabola 15-35 % off at the mean point
+// (against the TCA of tests/flank/test_synthesis.cpp), +-0.25 on a 21 x 33 grid within 1-3 %.
+constexpr double kPatch = 0.25;
+
+const char* side_name(FlankSide s) { return s == FlankSide::drive ? "drive" : "coast"; }
+
+/// The mean point (u = 0, v = 0) of a flank grid, its normal and the unit profile (x) and face (y,
+/// toward the heel) directions of its tangent plane.
+struct MeanFrame {
+  V3 M, n, ex, ey;
+};
+
+MeanFrame mean_frame(const FlankGrid& P) {
+  std::vector<double> c[3];
+  for (auto& ci : c) ci.resize(P.points.size());
+  for (std::size_t k = 0; k < P.points.size(); ++k)
+    for (int i = 0; i < 3; ++i) c[i][k] = P.points[k](i);
+  MeanFrame f;
+  V3 du, dv;
+  for (int i = 0; i < 3; ++i) {
+    const auto e = GridSpline(P.u, P.v, c[i]).at(0.0, 0.0);
+    f.M(i) = e.value, du(i) = e.du, dv(i) = e.dv;
+  }
+  f.n = du.cross(dv).normalized();
+  // orient the normal like the grid's (out of the material) at the node nearest the mean point
+  std::size_t kn = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < P.points.size(); ++k)
+    if (const double d = (P.points[k] - f.M).squaredNorm(); d < best) best = d, kn = k;
+  if (f.n.dot(P.normals[kn]) < 0.0) f.n = -f.n;
+  f.ex = (du - du.dot(f.n) * f.n).normalized();
+  f.ey = f.n.cross(f.ex);
+  if (f.ey.dot(dv) < 0.0) f.ey = -f.ey;
+  return f;
+}
+
+/// A field over the grid fitted near the mean point by a full cubic in (x, y): value, gradient and
+/// Hessian at M (field units per m, per m^2).
+struct LocalFit {
+  double value = 0.0;
+  Eigen::Vector2d grad = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d hess = Eigen::Matrix2d::Zero();
+};
+
+LocalFit fit_local(const FlankGrid& P, const MeanFrame& f, const std::vector<double>& field, const std::string& what) {
+  const double L = 0.01;  // coordinates in units of 10 mm for the conditioning of the fit
+  std::vector<Eigen::Matrix<double, 10, 1>> rows;
+  std::vector<double> rhs;
+  for (int i = 0; i < P.rows; ++i)
+    for (int j = 0; j < P.cols; ++j) {
+      const std::size_t k = P.index(i, j);
+      if (P.regions[k] != Region::flank || std::abs(P.u[i]) > kPatch || std::abs(P.v[j]) > kPatch) continue;
+      if (!std::isfinite(field[k])) continue;
+      const V3 d = P.points[k] - f.M;
+      const double x = d.dot(f.ex) / L, y = d.dot(f.ey) / L;
+      Eigen::Matrix<double, 10, 1> r;
+      r << 1.0, x, y, 0.5 * x * x, x * y, 0.5 * y * y, x * x * x, x * x * y, x * y * y, y * y * y;
+      rows.push_back(r);
+      rhs.push_back(field[k]);
+    }
+  if (rows.size() < 16)
+    throw NumericalError(what + ": too few grid nodes with a conjugate point near the mean point (" +
+                         std::to_string(rows.size()) + ") to fit the ease-off there");
+  Eigen::MatrixXd A(rows.size(), 10);
+  Eigen::VectorXd b(rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r) A.row(r) = rows[r].transpose(), b(r) = rhs[r];
+  const Eigen::VectorXd c = A.colPivHouseholderQr().solve(b);
+  LocalFit out;
+  out.value = c(0);
+  out.grad << c(1) / L, c(2) / L;
+  out.hess << c(3), c(4), c(4), c(5);
+  out.hess /= L * L;
+  return out;
+}
+
+/// The contact-line frame at M: e_m across the conjugate contact lines (grad roll), e_l along them, in
+/// (x, y); |grad roll| (rad/m) and the gap per radian of pinion rotation g (m/rad).
+struct LineFrame {
+  Eigen::Vector2d em, el;
+  double roll_rate = 0.0, gap_rate = 0.0;
+  double roll_mean = 0.0;  // rad: the roll at which the mean point is in contact
+  double kappa = 0.0;      // 1/m: the conjugate flanks' separation curvature across the lines (cross_curvature)
+};
+
+LineFrame line_frame(const FlankGrid& P, const MeanFrame& f, const EaseOff& e, const std::string& what) {
+  const LocalFit r = fit_local(P, f, e.roll, what);
+  LineFrame lf;
+  lf.roll_rate = r.grad.norm();
+  lf.roll_mean = r.value;
+  if (!(lf.roll_rate > 0.0)) throw NumericalError(what + ": the conjugate contact lines do not move over the flank");
+  lf.em = r.grad / lf.roll_rate;
+  lf.el = Eigen::Vector2d(-lf.em.y(), lf.em.x());
+  lf.gap_rate = std::abs(V3::UnitZ().cross(f.M).dot(f.n));
+  return lf;
+}
+
+/// The separation curvature of the flanks across the contact lines at M, less the ease-off's own (1/m):
+/// at the roll of the mean point, pinion points at +-2 mm from M along e_m are moved along their normals
+/// onto the gear flank (both as bicubic FlankSurfaces); the second difference of the gap is the
+/// separation's curvature, E's part A_mm is taken off. What remains is the conjugate surfaces' relative
+/// normal curvature across their lines, which keeps the contact near its line (header comment).
+double cross_curvature(const Blank& b, const FlankGrid& P, const FlankGrid& G, const MeanFrame& f, const LineFrame& lf,
+                       const LocalFit& e, double gear_phase, const std::string& what) {
+  const FlankSurface Sp(P), Sg(G);
+  const Eigen::Isometry3d Tp = blank_in_assembly(b, MemberId::pinion);
+  const double k = static_cast<double>(b.pinion.teeth) / b.gear.teeth;
+  const V3 dm = lf.em.x() * f.ex + lf.em.y() * f.ey;
+  const auto m0 = Sp.at(0.0, 0.0);
+  Eigen::Matrix<double, 3, 2> T;
+  T << m0.du, m0.dv;
+  const Eigen::Vector2d ab = T.colPivHouseholderQr().solve(dm);
+  const auto rz = [](double a) { return Eigen::AngleAxisd(a, V3::UnitZ()).toRotationMatrix(); };
+  const Eigen::Matrix3d R1 = Tp.linear() * rz(lf.roll_mean), R2i = rz(gear_phase - k * lf.roll_mean).transpose();
+  double u2 = 0.0, v2 = 0.0;
+  {  // the gear node nearest the mean point as the start
+    const V3 p = R2i * (Tp.translation() + R1 * m0.point);
+    double best = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < G.rows; ++i)
+      for (int j = 0; j < G.cols; ++j)
+        if (const double d = (G.points[G.index(i, j)] - p).squaredNorm(); d < best) best = d, u2 = G.u[i], v2 = G.v[j];
+  }
+  Eigen::Matrix3d F;
+  Eigen::Vector3d g;
+  const double eps = 2e-3;
+  for (int s = -1; s <= 1; ++s) {
+    const auto ps = Sp.at(s * eps * ab(0), s * eps * ab(1));
+    const V3 p = R2i * (Tp.translation() + R1 * ps.point), n = R2i * (R1 * ps.normal);
+    double t = 0.0, u = u2, v = v2;
+    bool ok = false;
+    for (int it = 0; it < 40 && !ok; ++it) {
+      const auto q = Sg.at(u, v);
+      Eigen::Matrix3d J;
+      J << q.du, q.dv, -n;
+      const V3 dx = J.fullPivLu().solve(p + t * n - q.point);
+      if (!dx.allFinite()) break;
+      u += dx(0), v += dx(1), t += dx(2);
+      ok = std::abs(dx(0)) + std::abs(dx(1)) < 1e-12;
+    }
+    if (!ok) throw NumericalError(what + ": no gear flank behind the pinion near its mean point");
+    if (s == -1) u2 = u, v2 = v;
+    const double xi = (ps.point - m0.point).dot(dm);
+    F.row(s + 1) << 1.0, xi, 0.5 * xi * xi;
+    g(s + 1) = t;
+  }
+  const double total = F.fullPivLu().solve(g)(2);
+  return total - lf.em.dot(e.hess * lf.em);
+}
+
+/// The angle of a line direction in (x, y) against x, in (-90 deg, 90 deg].
+double line_angle(const Eigen::Vector2d& d) {
+  double a = std::atan2(d.y(), d.x());
+  if (a > 0.5 * std::numbers::pi) a -= std::numbers::pi;
+  if (a <= -0.5 * std::numbers::pi) a += std::numbers::pi;
+  return a;
+}
+
+BearingContact contact_of(const Blank& b, const LineFrame& lf, const LocalFit& e, double deformation) {
+  BearingContact c;
+  c.slope_profile = e.grad.x();
+  c.slope_face = e.grad.y();
+  const double all = lf.el.dot(e.hess * lf.el), aml = lf.em.dot(e.hess * lf.el), amm = lf.em.dot(e.hess * lf.em);
+  if (!(all > 0.0)) {
+    c.ellipse_length = std::numeric_limits<double>::infinity();
+    c.path_angle = line_angle(lf.el);
+    c.te_amplitude = 0.0;
+    return c;
+  }
+  // the separation at the mean roll: E plus the conjugate part kappa m^2 / 2
+  Eigen::Matrix2d S;
+  S << amm + lf.kappa, aml, aml, all;
+  const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(S).eigenvalues()(0);
+  c.ellipse_length = lmin > 0.0 ? 2.0 * std::sqrt(2.0 * deformation / lmin) : std::numeric_limits<double>::infinity();
+  c.path_angle = line_angle(lf.em - (aml / all) * lf.el);
+  // along the path E = K m^2 / 2; the contact at roll phi lies between the path and the conjugate line
+  // m_phi = phi / |grad roll|: min of K m^2 / 2 + kappa (m - m_phi)^2 / 2 = K kappa / (K + kappa) m_phi^2 / 2
+  const double K = amm - aml * aml / all;
+  const double Keff = K * lf.kappa / (K + lf.kappa);
+  const double half = std::numbers::pi / b.pinion.teeth;
+  const double te_pinion = 0.5 * Keff * half * half / (lf.roll_rate * lf.roll_rate * lf.gap_rate);
+  c.te_amplitude = te_pinion * b.pinion.teeth / b.gear.teeth;
+  return c;
+}
+
+/// The Hessian of the ease-off at M (in x, y) that gives the target bearing contact (contact_of inverted).
+Eigen::Matrix2d target_hessian(const Blank& b, const LineFrame& lf, const ContactTarget& t, double deformation,
+                               const std::string& key) {
+  const Eigen::Vector2d d(std::cos(t.path_angle), std::sin(t.path_angle));
+  const double dm = d.dot(lf.em), dl = d.dot(lf.el);
+  const double line = line_angle(lf.el) * 180.0 / std::numbers::pi;
+  const std::string given_path = std::to_string(t.path_angle * 180.0 / std::numbers::pi) + " deg";
+  // a path along the contact lines is no path: keep 10 deg away from them
+  if (std::abs(dm) < std::sin(10.0 * std::numbers::pi / 180.0)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "an angle more than 10 deg away from the conjugate contact lines at the mean point (%.1f deg)",
+                  line);
+    throw InputError({}, key + ".path_angle", given_path, "the path of contact would run along the contact lines", buf);
+  }
+  const double lambda = dl / dm;
+  const double half = std::numbers::pi / b.pinion.teeth;
+  const double te_pinion = t.te_amplitude * b.gear.teeth / b.pinion.teeth;
+  const double Keff = 2.0 * te_pinion * lf.roll_rate * lf.roll_rate * lf.gap_rate / (half * half);
+  if (!(Keff < 0.9 * lf.kappa)) {
+    const double most = 0.9 * lf.kappa * half * half / (2.0 * lf.roll_rate * lf.roll_rate * lf.gap_rate) * b.pinion.teeth / b.gear.teeth;
+    throw InputError({}, key + ".te_amplitude", std::to_string(t.te_amplitude * 1e6) + " urad",
+                     "more than the flanks' curvature across their contact lines allows at the mean point",
+                     "< " + std::to_string(most * 1e6) + " urad");
+  }
+  const double K = Keff * lf.kappa / (lf.kappa - Keff);
+  // the ellipse's major axis from the least eigenvalue mu of [[K + lambda^2 A_ll + kappa, -lambda A_ll],
+  // [-lambda A_ll, A_ll]]: (K + kappa - mu)(A_ll - mu) = lambda^2 A_ll mu
+  const double a = 0.5 * t.ellipse_length, mu = 2.0 * deformation / (a * a), Kk = K + lf.kappa;
+  const double den = Kk - mu * (1.0 + lambda * lambda);
+  if (!(Kk - mu > 0.0) || !(den > 0.0))
+    throw InputError({}, key + ".ellipse_length", std::to_string(t.ellipse_length * 1e3) + " mm",
+                     "too short an ellipse for this path and TE amplitude (the contact cannot be that narrow along its line)",
+                     "a longer ellipse or a path nearer the profile direction");
+  const double all = mu * (Kk - mu) / den;
+  const double aml = -lambda * all;
+  const double amm = K + lambda * lambda * all;
+  Eigen::Matrix2d R;
+  R << lf.em, lf.el;  // columns: e_m, e_l in (x, y)
+  Eigen::Matrix2d A;
+  A << amm, aml, aml, all;
+  return R * A * R.transpose();
+}
+
+/// The pinion settings and blade with the six synthesis parameters applied (scaled: mm, 10 mrad, mm,
+/// mrad, per mille, 1e-2).
+void apply_parameters(const Eigen::Matrix<double, 6, 1>& x, FlankSide side, MachineSettings& m, Cutter& k) {
+  m.radial_setting += x(0) * 1e-3;
+  m.cradle_angle += x(1) * 1e-2;
+  Blade& bl = cut_by_outside_blade(MemberId::pinion, side) ? k.outside : k.inside;
+  bl.point_radius += x(2) * 1e-3;
+  bl.blade_angle += x(3) * 1e-3;
+  m.ratio_of_roll *= 1.0 + x(4) * 1e-3;
+  if (m.modified_roll.empty()) m.modified_roll.push_back(0.0);
+  m.modified_roll[0] += x(5) * 1e-2;
+}
+
+FlankOptions trial_options() {
+  FlankOptions o;
+  o.profile_points = 21;
+  o.face_points = 33;
+  o.include_fillet = false;
+  o.apply_modifications = false;
+  o.check_root = false;
+  return o;
+}
+
+MemberFlanks placed_member(const Blank& b, MemberId m, const Cutter& k, const MachineSettings& s) {
+  MemberFlanks f;
+  f.member = m;
+  f.hand = b.member(m).hand;
+  f.teeth = b.member(m).teeth;
+  f.cutter = k;
+  f.machine = s;
+  const FlankOptions o = trial_options();
+  f.drive = generate_flank(b, m, FlankSide::drive, Machine(s, k, f.teeth), o);
+  f.coast = generate_flank(b, m, FlankSide::coast, Machine(s, k, f.teeth), o);
+  place_tooth(f, b);
+  return f;
+}
+
+}  // namespace
+
+BearingContact bearing_contact(const Blank& b, const FlankGrid& pinion_flank, const FlankGrid& gear_flank, const EaseOff& e,
+                               double deformation) {
+  const std::string what = std::string("bearing contact, ") + side_name(e.side) + " side";
+  const MeanFrame f = mean_frame(pinion_flank);
+  LineFrame lf = line_frame(pinion_flank, f, e, what);
+  const LocalFit fit = fit_local(pinion_flank, f, e.value, what);
+  lf.kappa = cross_curvature(b, pinion_flank, gear_flank, f, lf, fit, e.gear_phase, what);
+  return contact_of(b, lf, fit, deformation);
+}
+
+void synthesize_pinion(const GearSet& g, const Blank& b, DerivedSet& d) {
+  const LocalSynthesis& ls = *g.pinion.synthesis;
+  if (b.offset != 0.0)
+    throw InputError({}, "pinion.synthesis", "(given)",
+                     "local synthesis of a hypoid pinion is not validated: on the bundled hypoid set the contact analysis "
+                     "finds the path 10-17 deg and the TE parabola's vertex 0.1 rad of pinion roll away from what the "
+                     "synthesized ease-off promises (docs/flanks.md, \"Local synthesis\")",
+                     "a spiral bevel set (offset = 0), or modifications for a hypoid one");
+  if (d.pinion_cutter.process == CuttingProcess::face_hobbing)
+    throw InputError({}, "pinion.synthesis", "(given)",
+                     "local synthesis changes each pinion flank's cutter and settings separately, which a face-hobbing "
+                     "(continuously indexing, completing) cut cannot",
+                     "a face-milling set, or modifications for a face-hobbed one");
+  const MemberFlanks gear = placed_member(b, MemberId::gear, d.gear_cutter, d.gear_machine);
+  const MemberFlanks mate = placed_member(b, MemberId::pinion, d.pinion_cutter, d.pinion_machine);
+  const MachineSettings mate_machine = d.pinion_machine;
+  Cutter cutter = d.pinion_cutter;
+  std::optional<MachineSettings> drive_machine, coast_machine;
+
+  for (FlankSide side : {FlankSide::drive, FlankSide::coast}) {
+    const std::optional<ContactTarget>& t = side == FlankSide::drive ? ls.drive : ls.coast;
+    if (!t) continue;
+    const std::string key = std::string("pinion.synthesis.") + side_name(side);
+    const EaseOff e0 = ease_off(b, mate, gear, side);
+    const FlankGrid& P0 = mate.flank(side);
+    const MeanFrame f = mean_frame(P0);
+    LineFrame lf = line_frame(P0, f, e0, key);
+    lf.kappa = cross_curvature(b, P0, gear.flank(side), f, lf, fit_local(P0, f, e0.value, key), e0.gear_phase, key);
+    const Eigen::Matrix2d H = target_hessian(b, lf, *t, ls.deformation, key);
+
+    // residuals in micrometres of ease-off 5 mm from M: thickness, slopes, Hessian
+    using Vec6 = Eigen::Matrix<double, 6, 1>;
+    auto residual = [&](const Vec6& x, Vec6& r) {
+      MachineSettings m = mate_machine;
+      Cutter k = cutter;
+      apply_parameters(x, side, m, k);
+      MemberFlanks trial = mate;
+      try {
+        FlankGrid grid = generate_flank(b, MemberId::pinion, side, Machine(m, k, trial.teeth), trial_options());
+        turn(grid, P0.phase);
+        trial.flank(side) = std::move(grid);
+        const EaseOff e = ease_off(b, trial, gear, side);
+        const LocalFit fit = fit_local(P0, f, e.value, key);
+        const double s1 = 5e-3 / 1e-6, s2 = 0.5 * 5e-3 * 5e-3 / 1e-6;
+        r << (e.mean_gap - e0.mean_gap) * 1e6, fit.grad.x() * s1, fit.grad.y() * s1, (fit.hess(0, 0) - H(0, 0)) * s2,
+            (fit.hess(0, 1) - H(0, 1)) * s2, (fit.hess(1, 1) - H(1, 1)) * s2;
+        return r.allFinite();
+      } catch (const Error&) {
+        return false;  // no flank or no conjugate point at these settings: a step too far
+      }
+    };
+    Vec6 x = Vec6::Zero(), r;
+    if (!residual(x, r))
+      throw NumericalError(key + ": the ease-off of the mate pinion cannot be evaluated for local synthesis");
+    const double tol = 0.01;  // um at 5 mm from M
+    for (int it = 0; it < 12 && r.lpNorm<Eigen::Infinity>() > tol; ++it) {
+      Eigen::Matrix<double, 6, 6> J;
+      const double h = 0.02;
+      for (int c = 0; c < 6; ++c) {
+        Vec6 xh = x, rh;
+        xh(c) += h;
+        if (residual(xh, rh)) {
+          J.col(c) = (rh - r) / h;
+          continue;
+        }
+        xh(c) -= 2.0 * h;  // at the edge of what generates: the other side
+        if (!residual(xh, rh))
+          throw NumericalError(key + ": a trial generation failed next to the current settings in local synthesis");
+        J.col(c) = (r - rh) / h;
+      }
+      Vec6 dx = -J.jacobiSvd(Eigen::ComputeFullU | Eigen::ComputeFullV).solve(r);
+      const double big = dx.lpNorm<Eigen::Infinity>();
+      if (big > 10.0) dx *= 10.0 / big;  // at most 10 mm / 0.1 rad / ... per step
+      bool better = false;
+      for (int halve = 0; halve < 6 && !better; ++halve, dx *= 0.5) {
+        Vec6 rn;
+        if (residual(x + dx, rn) && rn.norm() < r.norm()) x += dx, r = rn, better = true;
+      }
+      if (!better) break;
+    }
+    if (r.lpNorm<Eigen::Infinity>() > 10.0 * tol) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "local synthesis found no settings for this bearing contact (residual %.3g um of ease-off 5 mm from "
+                    "the mean point)",
+                    r.lpNorm<Eigen::Infinity>());
+      throw InputError({}, key, "(given)", buf, "a contact nearer the mate's: a longer ellipse or a smaller te_amplitude");
+    }
+    MachineSettings m = mate_machine;
+    apply_parameters(x, side, m, cutter);  // each flank changes its own blade of the shared cutter
+    (side == FlankSide::drive ? drive_machine : coast_machine) = m;
+  }
+  d.pinion_machine = drive_machine ? *drive_machine : mate_machine;
+  d.pinion_coast_machine = coast_machine ? *coast_machine : mate_machine;
+  d.pinion_cutter = cutter;
+}
+
+}  // namespace bevelsim::flank

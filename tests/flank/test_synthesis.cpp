@@ -1,0 +1,353 @@
+// Local synthesis of the pinion (issue 5 item 3) against an independent, separation-based unloaded
+// tooth contact analysis.
+//
+// Reference: the synthesized pair is analysed by the classic surface-separation TCA (Litvin & Fuentes,
+// "Gear Geometry and Applied Theory", 2004, ch. 9; the marking-compound picture of Stadtfeld,
+// "Handbook of Bevel and Hypoid Gears", 1993, ch. 5): at a pinion rotation phi1 (gear at its ratio),
+// every pinion node is moved along its normal onto the gear flank (the gear's bicubic FlankSurface, not
+// its generating surface), the gap t turned into the pinion rotation that closes it, t / ((z1 x r) . n);
+// the least of these is the transmission error, the nodes that close it the contact. This does not use
+// the ease-off nor its contact lines, from which the synthesis works. Measured: the TE parabola's drop
+// half a pinion pitch from its vertex (a parabola fitted through five rolls), the path direction (the
+// contact centres of five rolls, a line fit in the tangent plane at the mean point) and the contact
+// ellipse at the mean roll (the major axis of the separation's quadratic fit, 2 sqrt(2 delta /
+// lambda_min)). Tolerances: 3 deg on the path, 12 % on ellipse and TE (the synthesis sets them at the
+// mean point to second order; the TCA sees the whole cycle and the surfaces' own separation across the
+// contact lines).
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include <gtest/gtest.h>
+
+#include "bevelsim/error.hpp"
+#include "bevelsim/flank.hpp"
+#include "support/gear_sets.hpp"
+
+using namespace bevelsim;
+using namespace bevelsim::flank;
+
+namespace {
+
+using V3 = Eigen::Vector3d;
+constexpr double kDeg = std::numbers::pi / 180.0;
+// rolls of 0.15 and 0.3 of half a pitch: the TE at the mean contact (the 11-tooth hypoid pinion's contact
+// leaves its flank at about 0.4)
+constexpr double kRollStep = 0.15;
+
+GearSet derived_set(const char* file) { return test::derived_example(file); }
+
+FlankOptions fine() {
+  FlankOptions o;
+  o.profile_points = 25;
+  o.face_points = 51;
+  o.include_fillet = false;
+  return o;
+}
+
+struct Tca {
+  double te_amplitude = 0.0;  // gear rad
+  double path_angle = 0.0;    // rad
+  double ellipse = 0.0;       // m
+  double vertex_offset = 0.0; // rad of pinion rotation between the TE vertex and the mean point's roll
+};
+
+/// The tooth contact analysis of one side (header comment).
+Tca contact_analysis(const GearSetFlanks& f, FlankSide side, double deformation) {
+  const Blank& b = f.blank;
+  const FlankGrid& P = f.pinion.flank(side);
+  const FlankGrid& G = f.gear.flank(side);
+  const FlankSurface Sp(P), Sg(G);
+  const Eigen::Isometry3d Tp = blank_in_assembly(b, MemberId::pinion);
+  const Eigen::Matrix3d A = Tp.linear();
+  const V3 O = Tp.translation(), axis = A.col(2);
+  const double k = static_cast<double>(b.pinion.teeth) / b.gear.teeth;
+  auto rz = [](double a) { return Eigen::AngleAxisd(a, V3::UnitZ()).toRotationMatrix(); };
+  // the mean point of the pinion flank (u = v = 0) and its tangent frame (profile, face toward the heel)
+  const auto m0 = Sp.at(0.0, 0.0);
+  const V3 M = m0.point, n = m0.normal;
+  const V3 ex = (m0.du - m0.du.dot(n) * n).normalized();
+  V3 ey = n.cross(ex);
+  if (ey.dot(m0.dv) < 0.0) ey = -ey;
+  // the gear pitch that meets the pinion's mean point (as ease_off)
+  double phi20 = gear_mesh_phase(b);
+  {
+    double best = 1e300;
+    for (int kk = -2; kk <= 2; ++kk) {
+      const double ph = gear_mesh_phase(b) + kk * 2.0 * std::numbers::pi / b.gear.teeth;
+      for (const V3& q : G.points)
+        if (const double d = (q - rz(-ph) * (Tp * M)).squaredNorm(); d < best) best = d, phi20 = ph;
+    }
+  }
+  // a pinion point (blank frame) moved along its normal onto the gear flank at roll phi1 (gear frame):
+  // the gap t and the gear's (u, v); false where no gear point lies behind it
+  auto project = [&](double phi1, const V3& pp, const V3& np, double& u, double& v, double& t) {
+    const Eigen::Matrix3d R1 = A * rz(phi1), R2i = rz(phi20 - k * phi1).transpose();
+    const V3 p = R2i * (O + R1 * pp), nn = R2i * (R1 * np);
+    if (!std::isfinite(u)) {
+      double best = 1e300;
+      for (int i = 0; i < G.rows; ++i)
+        for (int j = 0; j < G.cols; ++j)
+          if (const double dd = (G.points[G.index(i, j)] - p).squaredNorm(); dd < best) best = dd, u = G.u[i], v = G.v[j];
+      t = 0.0;
+    }
+    for (int it = 0; it < 40; ++it) {
+      const auto s = Sg.at(u, v);
+      Eigen::Matrix3d J;
+      J << s.du, s.dv, -nn;
+      const V3 dx = J.fullPivLu().solve(-(s.point - (p + t * nn)));
+      u += dx(0), v += dx(1), t += dx(2);
+      if (dx.norm() < 1e-12) return u >= G.u.front() && u <= G.u.back() && std::abs(v) <= 1.0;
+    }
+    return false;
+  };
+  auto closing_rate = [&](double phi1, const V3& pp, const V3& np) {
+    const Eigen::Matrix3d R1 = A * rz(phi1);
+    return std::abs(axis.cross(R1 * pp).dot(R1 * np));
+  };
+  // Contact at roll phi1: the pinion point (u1, v1) and the extra pinion rotation delta that bring the
+  // two surfaces into tangency: positions equal (3), pinion normal normal to the gear's tangents (2).
+  using V5 = Eigen::Matrix<double, 5, 1>;
+  auto residual = [&](double phi1, const V5& y) {
+    const auto sp = Sp.at(y(0), y(1));
+    const auto sg = Sg.at(y(2), y(3));
+    const Eigen::Matrix3d R1 = A * rz(phi1 + y(4)), R2 = rz(phi20 - k * phi1);
+    const V3 wp = O + R1 * sp.point, np = R1 * sp.normal;
+    V5 r;
+    r.head<3>() = (wp - R2 * sg.point) / b.gear.outer_cone_distance;
+    r(3) = np.dot(R2 * sg.du.normalized());
+    r(4) = np.dot(R2 * sg.dv.normalized());
+    return r;
+  };
+  auto contact = [&](double phi1, V5& y) {
+    for (int it = 0; it < 40; ++it) {
+      const V5 r = residual(phi1, y);
+      if (r.norm() < 1e-15) return true;
+      Eigen::Matrix<double, 5, 5> J;
+      for (int c = 0; c < 5; ++c) {
+        V5 yh = y;
+        const double h = c == 4 ? 1e-8 : 1e-7;
+        yh(c) += h;
+        J.col(c) = (residual(phi1, yh) - r) / h;
+      }
+      V5 dy = J.fullPivLu().solve(-r);
+      const double big = std::max(std::abs(dy(0)), std::max(std::abs(dy(1)), std::max(std::abs(dy(2)), std::abs(dy(3)))));
+      if (big > 0.1) dy *= 0.1 / big;  // stay near the surfaces' domain
+      y += dy;
+      if (dy.norm() < 1e-14) return true;
+    }
+    return residual(phi1, y).norm() < 1e-12;
+  };
+  // the roll at which the mean point is in contact, from the ease-off's roll field
+  const EaseOff e = ease_off(b, f.pinion, f.gear, side);
+  double roll_M = 0.0;
+  {
+    int i0 = 0, j0 = 0;
+    while (i0 + 2 < e.rows && e.u[i0 + 1] < 0.0) ++i0;
+    while (j0 + 2 < e.cols && e.v[j0 + 1] < 0.0) ++j0;
+    const double a = -e.u[i0] / (e.u[i0 + 1] - e.u[i0]), c = -e.v[j0] / (e.v[j0 + 1] - e.v[j0]);
+    auto at = [&](int i, int j) { return e.roll[static_cast<std::size_t>(i) * e.cols + j]; };
+    roll_M = (1 - a) * (1 - c) * at(i0, j0) + a * (1 - c) * at(i0 + 1, j0) + (1 - a) * c * at(i0, j0 + 1) + a * c * at(i0 + 1, j0 + 1);
+  }
+  V5 y0;
+  {
+    double u = std::numeric_limits<double>::quiet_NaN(), v = 0.0, t = 0.0;
+    EXPECT_TRUE(project(roll_M, M, n, u, v, t));
+    y0 << 0.0, 0.0, u, v, t / closing_rate(roll_M, M, n);
+  }
+  const double half = std::numbers::pi / b.pinion.teeth;
+  std::vector<double> rolls, te;
+  std::vector<Eigen::Vector2d> centres;
+  Tca out;
+  V5 y = y0;
+  for (int s : {0, 1, 2, -1, -2}) {
+    if (s == -1) y = y0;
+    const double phi1 = roll_M + kRollStep * s * half;
+    // continuation in eighths of the step from the previous roll
+    const double from = s == 0 || s == -1 ? roll_M : roll_M + kRollStep * (s > 0 ? s - 1 : s + 1) * half;
+    bool ok = true;
+    for (int sub = 1; sub <= 8; ++sub) ok = contact(from + (phi1 - from) * sub / 8.0, y) && ok;
+    EXPECT_TRUE(ok) << "no contact at roll " << phi1;
+    rolls.push_back(phi1 - roll_M);
+    te.push_back(y(4));
+    const V3 c = Sp.at(y(0), y(1)).point;
+    centres.emplace_back((c - M).dot(ex), (c - M).dot(ey));
+    if (s != 0) continue;
+    // the ellipse: separation of the grid nodes from the gear at this roll, turned by the contact's delta,
+    // fitted by a quadratic around the contact where it is below 4 deformations
+    std::vector<Eigen::Matrix<double, 6, 1>> rows;
+    std::vector<double> rhs;
+    for (std::size_t q = 0; q < P.points.size(); ++q) {
+      double u = std::numeric_limits<double>::quiet_NaN(), v = 0.0, t = 0.0;
+      const double phi = phi1 + y(4);
+      if (!project(phi, P.points[q], P.normals[q], u, v, t) || t > 4.0 * deformation) continue;
+      const double x = (P.points[q] - c).dot(ex) * 1e3, yy = (P.points[q] - c).dot(ey) * 1e3;
+      Eigen::Matrix<double, 6, 1> r;
+      r << 1.0, x, yy, 0.5 * x * x, x * yy, 0.5 * yy * yy;
+      rows.push_back(r);
+      rhs.push_back(t);
+    }
+    Eigen::MatrixXd F(rows.size(), 6);
+    Eigen::VectorXd rb(rows.size());
+    for (std::size_t r = 0; r < rows.size(); ++r) F.row(r) = rows[r].transpose(), rb(r) = rhs[r];
+    const Eigen::VectorXd cf = F.colPivHouseholderQr().solve(rb);
+    Eigen::Matrix2d Q;
+    Q << cf(3), cf(4), cf(4), cf(5);
+    Q *= 1e6;  // per m^2
+    const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Q).eigenvalues()(0);
+    out.ellipse = 2.0 * std::sqrt(2.0 * deformation / lmin);
+  }
+  // TE: the parabola through the five rolls; its drop half a pitch from the vertex, in gear rotation
+  Eigen::MatrixXd F(5, 3);
+  Eigen::VectorXd rb(5);
+  for (int i = 0; i < 5; ++i) F.row(i) << 1.0, rolls[i], rolls[i] * rolls[i], rb(i) = te[i];
+  const Eigen::Vector3d c = F.colPivHouseholderQr().solve(rb);
+  out.te_amplitude = std::abs(c(2)) * half * half * k;
+  out.vertex_offset = -c(1) / (2.0 * c(2));
+  // path: a line through the contact centres (principal direction)
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : centres) mean += p;
+  mean /= static_cast<double>(centres.size());
+  Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
+  for (const auto& p : centres) C += (p - mean) * (p - mean).transpose();
+  const Eigen::Vector2d dir = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(C).eigenvectors().col(1);
+  double a = std::atan2(dir.y(), dir.x());
+  if (a > 0.5 * std::numbers::pi) a -= std::numbers::pi;
+  if (a <= -0.5 * std::numbers::pi) a += std::numbers::pi;
+  out.path_angle = a;
+  return out;
+}
+
+void expect_reached(const GearSetFlanks& f, FlankSide side, const ContactTarget& t, double deformation) {
+  SCOPED_TRACE(side == FlankSide::drive ? "drive" : "coast");
+  const Tca r = contact_analysis(f, side, deformation);
+  EXPECT_NEAR(r.path_angle, t.path_angle, 1.0 * kDeg);
+  EXPECT_NEAR(r.ellipse, t.ellipse_length, 0.05 * t.ellipse_length);
+  EXPECT_NEAR(r.te_amplitude, t.te_amplitude, 0.05 * t.te_amplitude);
+  // the TE parabola's vertex at the mean point's roll: within 2 % of half a pitch
+  EXPECT_LT(std::abs(r.vertex_offset), 0.02 * std::numbers::pi / f.blank.pinion.teeth);
+  // the ease-off's own reading of the contact (bearing_contact) agrees with the analysis
+  const EaseOff& e = side == FlankSide::drive ? f.ease_off_drive : f.ease_off_coast;
+  const BearingContact bc = bearing_contact(f.blank, f.pinion.flank(side), f.gear.flank(side), e, deformation);
+  EXPECT_NEAR(bc.path_angle, r.path_angle, 1.0 * kDeg);
+  EXPECT_NEAR(bc.ellipse_length, r.ellipse, 0.05 * r.ellipse);
+  EXPECT_NEAR(bc.te_amplitude, r.te_amplitude, 0.05 * r.te_amplitude);
+}
+
+LocalSynthesis targets() {
+  LocalSynthesis ls;
+  ls.drive = ContactTarget{30.0 * kDeg, 12e-3, 40e-6};
+  ls.coast = ContactTarget{-25.0 * kDeg, 10e-3, 50e-6};
+  return ls;
+}
+
+}  // namespace
+
+TEST(Synthesis, SpiralBevelPinionReachesTheBearingContact) {
+  GearSet g = derived_set("spiral_bevel.toml");
+  g.pinion.synthesis = targets();
+  const GearSetFlanks f = generate_flanks(g, fine());
+  ASSERT_TRUE(f.pinion.coast_machine.has_value());
+  expect_reached(f, FlankSide::drive, *g.pinion.synthesis->drive, g.pinion.synthesis->deformation);
+  expect_reached(f, FlankSide::coast, *g.pinion.synthesis->coast, g.pinion.synthesis->deformation);
+  // the tooth keeps the mate's thickness: the gaps at the mean point before the alignment are the mate's
+  GearSet m = derived_set("spiral_bevel.toml");
+  const GearSetFlanks mate = generate_flanks(m, fine());
+  // (the sum over both sides: the tooth as a whole may turn when place_tooth centres it)
+  EXPECT_NEAR(f.ease_off_drive.mean_gap + f.ease_off_coast.mean_gap,
+              mate.ease_off_drive.mean_gap + mate.ease_off_coast.mean_gap, 0.2e-6);
+}
+
+TEST(Synthesis, OnlyTheDriveFlankChangesWhenOnlyItHasATarget) {
+  GearSet g = derived_set("spiral_bevel.toml");
+  LocalSynthesis ls;
+  ls.drive = ContactTarget{35.0 * kDeg, 14e-3, 30e-6};
+  g.pinion.synthesis = ls;
+  const GearSetFlanks f = generate_flanks(g, fine());
+  expect_reached(f, FlankSide::drive, *ls.drive, ls.deformation);
+  // the coast flank stays the mate's: its settings are the mate's, its ease-off that of a conjugate pair
+  const DerivedSet mate = derive_settings(derived_set("spiral_bevel.toml"), f.blank);
+  ASSERT_TRUE(f.pinion.coast_machine.has_value());
+  EXPECT_EQ(f.pinion.coast_machine->radial_setting, mate.pinion_machine.radial_setting);
+  EXPECT_EQ(f.pinion.coast_machine->ratio_of_roll, mate.pinion_machine.ratio_of_roll);
+  EXPECT_EQ(f.pinion.cutter.inside.point_radius, mate.pinion_cutter.inside.point_radius);
+  EXPECT_NE(f.pinion.machine.radial_setting, mate.pinion_machine.radial_setting);
+  EXPECT_NE(f.pinion.cutter.outside.point_radius, mate.pinion_cutter.outside.point_radius);
+  double worst = 0.0;
+  for (std::size_t q = 0; q < f.ease_off_coast.value.size(); ++q)
+    if (std::isfinite(f.ease_off_coast.value[q])) worst = std::max(worst, std::abs(f.ease_off_coast.value[q]));
+  EXPECT_LT(worst, 0.1e-6);
+}
+
+/// The key of the InputError that derive_settings throws for g ("" if none).
+static std::string refused_key(const GearSet& g) {
+  try {
+    derive_settings(g, compute_blank(g));
+  } catch (const InputError& e) {
+    return e.key();
+  }
+  return "";
+}
+
+TEST(Synthesis, ImpossibleTargetsNameTheKey) {
+  GearSet g = derived_set("spiral_bevel.toml");
+  LocalSynthesis ls;
+  // a path along the contact lines (about 89 deg from the profile on this set)
+  ls.drive = ContactTarget{88.0 * kDeg, 12e-3, 40e-6};
+  g.pinion.synthesis = ls;
+  EXPECT_EQ(refused_key(g), "pinion.synthesis.drive.path_angle");
+  // more TE than the flanks' curvature across their lines allows
+  ls.drive = ContactTarget{30.0 * kDeg, 12e-3, 0.05};
+  g.pinion.synthesis = ls;
+  EXPECT_EQ(refused_key(g), "pinion.synthesis.drive.te_amplitude");
+  // not validated for hypoids (synthesis.cpp)
+  GearSet hy = derived_set("hypoid_axle.toml");
+  hy.pinion.synthesis = targets();
+  EXPECT_EQ(refused_key(hy), "pinion.synthesis");
+  // face hobbing completes both flanks in one cut
+  GearSet h = derived_set("spiral_bevel.toml");
+  h.gear.cutter = load_gear_set(std::string(BEVELSIM_SOURCE_DIR) + "/data/examples/spiral_bevel.toml").gear.cutter;
+  h.gear.cutter->process = CuttingProcess::face_hobbing;
+  h.gear.cutter->blade_groups = 5;
+  h.pinion.synthesis = targets();
+  EXPECT_EQ(refused_key(h), "pinion.synthesis");
+}
+
+// A pinion cut flank by flank ([pinion.coast_machine]): the drive flank comes from [pinion.machine], the
+// coast flank from its own settings. Reference: the coast flank of a completing cut at those settings.
+TEST(Synthesis, GivenCoastSettingsCutTheCoastFlank) {
+  GearSet g = derived_set("spiral_bevel.toml");
+  const Blank b = compute_blank(g);
+  const DerivedSet d = derive_settings(g, b);
+  g.gear.cutter = d.gear_cutter;
+  g.gear.machine = d.gear_machine;
+  g.pinion.cutter = d.pinion_cutter;
+  g.pinion.machine = d.pinion_machine;
+  MachineSettings coast = d.pinion_machine;
+  coast.radial_setting += 0.2e-3;
+  coast.ratio_of_roll *= 1.002;
+  g.pinion.coast_machine = coast;
+  FlankOptions o;
+  o.profile_points = 9;
+  o.face_points = 13;
+  const GearSetFlanks f = generate_flanks(g, b, o);
+  const FlankGrid drive = generate_flank(b, MemberId::pinion, FlankSide::drive, Machine(d.pinion_machine, d.pinion_cutter, 15), o);
+  const FlankGrid cst = generate_flank(b, MemberId::pinion, FlankSide::coast, Machine(coast, d.pinion_cutter, 15), o);
+  ASSERT_EQ(g.pinion.teeth, 15);
+  // the generated flanks are placed (turned about the axis): compare the generating parameters and radii
+  for (std::size_t k = 0; k < drive.points.size(); ++k) {
+    EXPECT_NEAR((f.pinion.drive.parameters[k] - drive.parameters[k]).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((f.pinion.coast.parameters[k] - cst.parameters[k]).norm(), 0.0, 1e-12);
+  }
+  // and the coast flank differs from the completing cut's by more than a micrometre somewhere
+  g.pinion.coast_machine.reset();
+  const GearSetFlanks c = generate_flanks(g, b, o);
+  double most = 0.0;
+  for (std::size_t k = 0; k < cst.points.size(); ++k)
+    most = std::max(most, std::abs(c.pinion.coast.points[k].norm() - f.pinion.coast.points[k].norm()) +
+                              (c.pinion.coast.parameters[k] - f.pinion.coast.parameters[k]).norm());
+  EXPECT_GT(most, 1e-6);
+}
