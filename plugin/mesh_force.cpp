@@ -52,6 +52,14 @@ struct FlankGrids {
   unsigned damping_pose_mask = 0;
 };
 
+// How a slot is located on every call: its grid's axis, the input, its slot, and whether it is φ
+// (more derivative weights)
+struct SlotPlan {
+  const dg::Grid* grid;
+  int axis, input, slot;
+  bool phi;
+};
+
 Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
@@ -69,6 +77,15 @@ struct bvs_instance {
   int slot_input[kMaxSlots] = {};
   const dg::Grid* slot_grid[kMaxSlots] = {};
   int slot_axis[kMaxSlots] = {};
+  // The per-call plan, made at creation: the slots located at the start (φ and the pose), those
+  // located once TELf is known (the approach, then its rate: rate_from on), and the fixed ones,
+  // numbered last (nvaried on): single-node axes that only damping diagrams use as pose axes, where
+  // the outside bit is not looked at (damping_pose_mask), so that their supports, located once,
+  // hold for every call.
+  SlotPlan first[kMaxSlots] = {}, later[kMaxSlots] = {};
+  int nfirst = 0, nlater = 0, rate_from = 0, nvaried = 0;
+  dg::Grid::Support fixed_sup[kMaxSlots] = {};
+  const dg::Grid::Support* fixed_ptr[kMaxSlots] = {};  // &fixed_sup[i]: slot nvaried + i
   std::string create_error;
   dg::DiagramSet set;
   FlankGrids drive, coast;
@@ -76,6 +93,7 @@ struct bvs_instance {
   bvs_options opt{};
   double ratio = 1, pitch = 1;
   double offset = 0, shaft_angle = 0;
+  double sin_shaft = 0, cos_shaft = 1;  // of shaft_angle
   Vec3 slide_p{}, slide_g{};  // tangential velocity of the mesh point per unit ωP, ωG
 };
 
@@ -88,24 +106,27 @@ namespace {
 class Locator {
  public:
   Locator(const bvs_instance* inst, bool jac) : inst_(inst), phi_level_(jac ? 2 : 1), level_(jac ? 1 : 0) {}
-  /// Locates the slots over φ and the pose at xin[their input] (xin by Input), and keeps the others
-  /// (the approach and its rate) for locate_approach().
+  /// Locates the slots over φ and the pose at xin[their input] (xin by Input); the fixed slots
+  /// point to their supports located at creation.
   void locate_pose(const double* xin) noexcept {
     const bvs_instance& inst = *inst_;
-    const int n = inst.nslots;  // (read once: the calls might change memory, for all the compiler knows)
-    for (int s = 0; s < n; ++s) {
-      const int in = inst.slot_input[s];
-      if (in == kInDelta || in == kInRate) later_[nlater_++] = s;
-      else inst.slot_grid[s]->locate(inst.slot_axis[s], xin[in], sup_[s], in == kInPhi ? phi_level_ : level_);
-      of_slot_[s] = &sup_[s];
+    // (read once: the calls might change memory, for all the compiler knows)
+    const int n = inst.nfirst, nv = inst.nvaried, nf = inst.nslots - nv;
+    for (int i = 0; i < n; ++i) {
+      const SlotPlan& p = inst.first[i];
+      p.grid->locate(p.axis, xin[p.input], sup_[p.slot], p.phi ? phi_level_ : level_);
+      of_slot_[p.slot] = &sup_[p.slot];
     }
+    for (int i = 0; i < nf; ++i) of_slot_[nv + i] = inst.fixed_ptr[i];
   }
   /// Locates the slots over the approach and, with `rate`, over its rate.
   void locate_approach(const double* xin, bool rate) noexcept {
     const bvs_instance& inst = *inst_;
-    for (int i = 0; i < nlater_; ++i) {
-      const int s = later_[i], in = inst.slot_input[s];
-      if (rate || in != kInRate) inst.slot_grid[s]->locate(inst.slot_axis[s], xin[in], sup_[s], level_);
+    const int n = rate ? inst.nlater : inst.rate_from;
+    for (int i = 0; i < n; ++i) {
+      const SlotPlan& p = inst.later[i];
+      p.grid->locate(p.axis, xin[p.input], sup_[p.slot], level_);
+      of_slot_[p.slot] = &sup_[p.slot];
     }
   }
   /// The supports of grid g's axes (their inputs located).
@@ -120,11 +141,25 @@ class Locator {
  private:
   const bvs_instance* inst_;
   int phi_level_, level_;
-  int nlater_ = 0, later_[kMaxSlots];
   dg::Grid::Support sup_[kMaxSlots];
   const dg::Grid::Support* of_slot_[kMaxSlots];
   const dg::Grid::Support* ptr_[dg::Grid::kMaxAxes];
 };
+
+// sin and cos of Σ + α: Σ's at creation, and α's by their Taylor series where |α| <= 1/32 (a pose's
+// misalignment is milliradians), libm's beyond; the series stop at α⁷ and α⁶, their remainders
+// (α⁹/9!, α⁸/8!) below 3e-17, so the two agree to rounding (a few 1e-16) at a tenth of the cost
+void sincos_shaft(const bvs_instance& inst, double al, double& s, double& c) noexcept {
+  if (!(std::abs(al) <= 0.03125)) {
+    s = std::sin(inst.shaft_angle + al), c = std::cos(inst.shaft_angle + al);
+    return;
+  }
+  const double a2 = al * al;
+  const double sa = al * (1 + a2 * (-1.0 / 6 + a2 * (1.0 / 120 - a2 * (1.0 / 5040))));
+  const double ca = 1 + a2 * (-0.5 + a2 * (1.0 / 24 - a2 * (1.0 / 720)));
+  s = inst.sin_shaft * ca + inst.cos_shaft * sa;
+  c = inst.cos_shaft * ca - inst.sin_shaft * sa;
+}
 
 int32_t set_static(const bvs_instance* inst, int32_t status, const char* text) {
   tl_inst = inst;
@@ -206,6 +241,8 @@ int32_t create(const char* path, const bvs_options* options, bvs_instance* inst)
   inst->pitch = 2 * std::numbers::pi / h.teeth_pinion;
   inst->offset = h.offset;
   inst->shaft_angle = h.shaft_angle;
+  inst->sin_shaft = std::sin(h.shaft_angle);
+  inst->cos_shaft = std::cos(h.shaft_angle);
   const dg::Order order = o.interpolation == BVS_INTERP_CUBIC ? dg::Order::cubic : dg::Order::linear;
   build_flank(inst->drive, inst->set.drive, inst->pitch, order);
   inst->has_coast = inst->set.coast.has_value();
@@ -234,6 +271,55 @@ int32_t create(const char* path, const bvs_options* options, bvs_instance* inst)
     assign(g->te, kTeInputs);
     assign(g->spring, kSpringInputs);
     if (g->has_damping) assign(g->damping, kDampingInputs);
+  }
+  // the plan of the calls (see bvs_instance): a slot is fixed when its axis has one node and every
+  // grid over it is a damping diagram that has it as a pose axis
+  bool varied_use[kMaxSlots] = {};
+  for (const FlankGrids* g : {&inst->drive, inst->has_coast ? &inst->coast : nullptr}) {
+    if (g == nullptr) continue;
+    for (int k = 0; k < g->te.grid.axes(); ++k) varied_use[g->te.slot[k]] = true;
+    for (int k = 0; k < g->spring.grid.axes(); ++k) varied_use[g->spring.slot[k]] = true;
+    if (g->has_damping)
+      for (int k = 0; k < g->damping.grid.axes(); ++k)
+        if (k < 3 || g->damping.grid.front(k) != g->damping.grid.back(k)) varied_use[g->damping.slot[k]] = true;
+  }
+  // renumbered: the varied slots first, in their order, then the fixed ones
+  int renum[kMaxSlots];
+  {
+    int next = 0;
+    for (bool varied : {true, false})
+      for (int s = 0; s < inst->nslots; ++s)
+        if (varied_use[s] == varied) renum[s] = next++;
+    int input[kMaxSlots], axis[kMaxSlots];
+    const dg::Grid* grid[kMaxSlots];
+    std::memcpy(input, inst->slot_input, sizeof input);
+    std::memcpy(axis, inst->slot_axis, sizeof axis);
+    std::memcpy(grid, inst->slot_grid, sizeof grid);
+    for (int s = 0; s < inst->nslots; ++s)
+      inst->slot_input[renum[s]] = input[s], inst->slot_grid[renum[s]] = grid[s], inst->slot_axis[renum[s]] = axis[s];
+    for (FlankGrids* g : {&inst->drive, inst->has_coast ? &inst->coast : nullptr}) {
+      if (g == nullptr) continue;
+      for (Slotted* sl : {&g->te, &g->spring, g->has_damping ? &g->damping : nullptr})
+        if (sl != nullptr)
+          for (int k = 0; k < sl->grid.axes(); ++k) sl->slot[k] = renum[sl->slot[k]];
+    }
+    for (int s = 0; s < inst->nslots; ++s) inst->nvaried += varied_use[s] ? 1 : 0;
+  }
+  for (int s = 0; s < inst->nslots; ++s) {
+    const SlotPlan p{inst->slot_grid[s], inst->slot_axis[s], inst->slot_input[s], s, inst->slot_input[s] == kInPhi};
+    if (s >= inst->nvaried) {
+      const int i = s - inst->nvaried;
+      p.grid->locate(p.axis, p.grid->front(p.axis), inst->fixed_sup[i], 2);
+      inst->fixed_ptr[i] = &inst->fixed_sup[i];
+    } else if (p.input != kInDelta && p.input != kInRate) {
+      inst->first[inst->nfirst++] = p;
+    }
+  }
+  for (int in : {kInDelta, kInRate}) {
+    if (in == kInRate) inst->rate_from = inst->nlater;
+    for (int s = 0; s < inst->nvaried; ++s)
+      if (inst->slot_input[s] == in)
+        inst->later[inst->nlater++] = {inst->slot_grid[s], inst->slot_axis[s], in, s, false};
   }
   // sliding speed at the mean mesh point, nominal pose
   const Vec3 m = h.mean_mesh_point, n = h.mean_normal;
@@ -426,9 +512,13 @@ BVS_API int32_t bvs_evaluate(const bvs_instance* inst, const bvs_input* in, bvs_
     return set_error(inst, BVS_ERR_INSTANCE_FAILED, "bvs_evaluate: the instance failed at creation: %s",
                      inst->create_error.c_str());
   const double* x = in->x;
-  for (int j = 0; j < BVS_NX; ++j)
-    if (!std::isfinite(x[j]))
-      return set_error(inst, BVS_ERR_NONFINITE_INPUT, "bvs_evaluate: input x[%d] (%s) is %g", j, kInputNames[j], x[j]);
+  // one test for all the inputs (x − x is NaN exactly where x is not finite), then which one
+  double probe = 0;
+  for (int j = 0; j < BVS_NX; ++j) probe += x[j] - x[j];
+  if (probe != 0)
+    for (int j = 0; j < BVS_NX; ++j)
+      if (!std::isfinite(x[j]))
+        return set_error(inst, BVS_ERR_NONFINITE_INPUT, "bvs_evaluate: input x[%d] (%s) is %g", j, kInputNames[j], x[j]);
 
   const double inv_i = 1.0 / inst->ratio;
   const double phiP = x[BVS_X_PHI_PINION], wP = x[BVS_X_OMEGA_PINION], wG = x[BVS_X_OMEGA_GEAR];
@@ -513,7 +603,8 @@ BVS_API int32_t bvs_evaluate(const bvs_instance* inst, const bvs_input* in, bvs_
     }
   }
   // 7. the wrench on the gear and, by statics, on the pinion
-  const double sa = std::sin(inst->shaft_angle + al), ca = std::cos(inst->shaft_angle + al);
+  double sa, ca;
+  sincos_shaft(*inst, al, sa, ca);
   const Vec3 d = {-inst->offset - V, -H * sa, G - H * ca};  // O_G − O_P
   const Vec3 Fg = {W[0], W[1], W[2]};
   const Vec3 dxF = cross(d, Fg);

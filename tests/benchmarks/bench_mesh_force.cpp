@@ -3,7 +3,9 @@
 // diagram (the damping diagram 64 × 32 × 3 rates, pose-independent), drive and coast flanks.
 // Per call, with and without the Jacobian, multilinear and cubic; items_per_second is calls per
 // second on one core. Quote the medians of the repetitions.
-//   usage: bench_mesh_force [--benchmark_filter=...]   (writes a ~70 MB file to $TMPDIR once)
+//   usage: bench_mesh_force --benchmark_repetitions=9 --benchmark_report_aggregates_only=true
+//          [--benchmark_filter=...]   (writes a ~90 MB file to $TMPDIR once)
+// (the repetitions are the command line's, not fixed here: a count fixed in the code overrides it)
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -103,8 +105,6 @@ void BM_Evaluate(benchmark::State& state) {
 
 BENCHMARK(BM_Evaluate)
     ->ArgNames({"jacobian", "order", "random"})
-    ->ArgsProduct({{0, 1}, {BVS_INTERP_LINEAR, BVS_INTERP_CUBIC}, {0, 1}})
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
+    ->ArgsProduct({{0, 1}, {BVS_INTERP_LINEAR, BVS_INTERP_CUBIC}, {0, 1}});
 
 BENCHMARK_MAIN();

@@ -7,6 +7,7 @@
 #include <malloc.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -242,29 +243,46 @@ TEST_F(Plugin, EvaluateDoesNotAllocate) {
   }
 }
 
+// Also for the misalignment α where the plugin takes sin/cos(Σ + α) from Σ's and α's series
+// (|α| <= 1/32) and beyond (libm): with H far from zero (the lever of sin/cos(Σ + α) in the
+// moment; outside the pose range, so the wrench is clamped, the statics exact all the same), the
+// reference's std::sin and std::cos agree with those to rounding.
 TEST_F(Plugin, PinionMomentIsStaticsOfTheGearWrench) {
   const dg::SyntheticModel m(params());
   bvs_instance* inst = make();
-  const std::array<double, 4> pose = {3e-5, -2e-5, 4e-5, 2e-4};
-  const Eval e = eval(inst, state(m, 0.1, 5e-4, 0, 0, pose));
-  ASSERT_EQ(e.status, BVS_OK);
-  const double* y = e.out.y;
-  const double E = params().offset, sig = params().shaft_angle + pose[3];
-  const double OP[3] = {E + pose[0], pose[1] * std::sin(sig), pose[1] * std::cos(sig)};
-  const double OG[3] = {0, 0, pose[2]};
-  // moment of the pinion about O_P + moment of the gear about O_P = 0 (action and reaction)
-  const double* F = y + BVS_Y_FORCE_GEAR;
-  const double d[3] = {OG[0] - OP[0], OG[1] - OP[1], OG[2] - OP[2]};
-  const double dxF[3] = {d[1] * F[2] - d[2] * F[1], d[2] * F[0] - d[0] * F[2], d[0] * F[1] - d[1] * F[0]};
-  for (int c = 0; c < 3; ++c) {
-    EXPECT_DOUBLE_EQ(y[BVS_Y_FORCE_PINION + c], -F[c]);
-    EXPECT_NEAR(y[BVS_Y_MOMENT_PINION + c] + y[BVS_Y_MOMENT_GEAR + c] + dxF[c], 0.0, 1e-12 * 1e4);
+  for (const std::array<double, 4> pose : {std::array<double, 4>{3e-5, -2e-5, 4e-5, 2e-4}, {3e-5, 0.05, 4e-5, 0.03},
+                                           {-3e-5, -0.05, 4e-5, -0.03125}, {0, 0.05, 0, 0.2}, {0, -0.05, 0, -1.0}}) {
+    // φG for the approach at the pose the tables clamp to (so that the flank is in contact)
+    std::array<double, 4> clamped;
+    for (int k = 0; k < 4; ++k)
+      clamped[k] = std::clamp(pose[k], params().pose_min[k], params().pose_max[k]);
+    std::array<double, BVS_NX> x = state(m, 0.1, 5e-4, 0, 0, clamped);
+    for (int k = 0; k < 4; ++k) x[4 + k] = pose[k];
+    const Eval e = eval(inst, x);
+    ASSERT_EQ(e.status, clamped == pose ? BVS_OK : BVS_WARN_OUT_OF_RANGE);
+    ASSERT_EQ(e.out.contact, BVS_CONTACT_DRIVE);
+    const double* y = e.out.y;
+    const double E = params().offset, sig = params().shaft_angle + pose[3];
+    const double OP[3] = {E + pose[0], pose[1] * std::sin(sig), pose[1] * std::cos(sig)};
+    const double OG[3] = {0, 0, pose[2]};
+    // moment of the pinion about O_P + moment of the gear about O_P = 0 (action and reaction)
+    const double* F = y + BVS_Y_FORCE_GEAR;
+    const double d[3] = {OG[0] - OP[0], OG[1] - OP[1], OG[2] - OP[2]};
+    const double dxF[3] = {d[1] * F[2] - d[2] * F[1], d[2] * F[0] - d[0] * F[2], d[0] * F[1] - d[1] * F[0]};
+    // rounding: a few 1e-16 of the terms' size (|d| |F| and the gear moment)
+    const double scale = std::hypot(d[0], d[1], d[2]) * std::hypot(F[0], F[1], F[2]) +
+                         std::hypot(y[BVS_Y_MOMENT_GEAR], y[BVS_Y_MOMENT_GEAR + 1], y[BVS_Y_MOMENT_GEAR + 2]);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_DOUBLE_EQ(y[BVS_Y_FORCE_PINION + c], -F[c]);
+      EXPECT_NEAR(y[BVS_Y_MOMENT_PINION + c] + y[BVS_Y_MOMENT_GEAR + c] + dxF[c], 0.0, 1e-14 * scale)
+          << "alpha = " << pose[3] << ", H = " << pose[1] << ", component " << c;
+    }
+    // the gear torque about its rotation axis is positive on the drive flank (the pinion drives it)
+    const dg::Header h = m.header();
+    double tq = 0;
+    for (int c = 0; c < 3; ++c) tq += y[BVS_Y_MOMENT_GEAR + c] * h.gear_rotation_axis[static_cast<std::size_t>(c)];
+    EXPECT_GT(tq, 0);
   }
-  // the gear torque about its rotation axis is positive on the drive flank (the pinion drives it)
-  const dg::Header h = m.header();
-  double tq = 0;
-  for (int c = 0; c < 3; ++c) tq += y[BVS_Y_MOMENT_GEAR + c] * h.gear_rotation_axis[static_cast<std::size_t>(c)];
-  EXPECT_GT(tq, 0);
   bvs_destroy(&inst);
 }
 
@@ -488,6 +506,78 @@ TEST_F(Plugin, PoseFixedDampingSetsNoClampFlag) {
   // outside the spring's pose range the flag still comes
   const Eval o = eval(inst, state(m, 0.1, 2e-5, 100.0, 100.0 / (37.0 / 9.0), {3e-4, 0, 0, 0}));
   EXPECT_NE(o.out.flags & BVS_FLAG_POSE_CLAMPED, 0u);
+  bvs_destroy(&inst);
+}
+
+// The plugin locates each input once a call for all its diagrams, and the single-node pose axes of a
+// pose-fixed damping diagram once at creation. Its wrench on the gear, multilinear, equals the
+// tables' own Grid::eval (every axis located by itself) at the same φ, approach and rate, on both
+// flanks: the approach from TELf (its grid), the rate from dTELf/dφ.
+TEST_F(Plugin, LocatedOnceEqualsGridEval) {
+  dg::SyntheticParams p = params();
+  p.damping_full_pose = false;
+  const dg::SyntheticModel m(p);
+  const dg::DiagramSet set = m.tabulate("pose-fixed damping");
+  const std::string f = (dir_ / "damping_pose_fixed_eval.h5").string();
+  dg::write(set, f);
+  bvs_instance* inst = make(BVS_INTERP_LINEAR, BVS_RANGE_QUIET, f);
+  bvs_info info{};
+  info.size = sizeof info;
+  ASSERT_EQ(bvs_get_info(inst, &info), BVS_OK);
+  using P = dg::Policy;
+  const P te_pol[5] = {P::periodic, P::clamp, P::clamp, P::clamp, P::clamp};
+  const P sp_pol[6] = {P::periodic, P::extrapolate, P::clamp, P::clamp, P::clamp, P::clamp};
+  const P da_pol[7] = {P::periodic, P::extrapolate, P::extrapolate, P::clamp, P::clamp, P::clamp, P::clamp};
+  struct Flank {
+    dg::Grid te, spring, damping;
+    double sigma;
+  };
+  const Flank fl[2] = {{dg::Grid(set.drive.te_load_free, te_pol, info.pitch, dg::Order::linear),
+                        dg::Grid(set.drive.spring, sp_pol, info.pitch, dg::Order::linear),
+                        dg::Grid(*set.drive.damping, da_pol, info.pitch, dg::Order::linear), 1.0},
+                       {dg::Grid(set.coast->te_load_free, te_pol, info.pitch, dg::Order::linear),
+                        dg::Grid(set.coast->spring, sp_pol, info.pitch, dg::Order::linear),
+                        dg::Grid(*set.coast->damping, da_pol, info.pitch, dg::Order::linear), -1.0}};
+  const double te_max = info.te_loaded_max;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  int checked[2] = {0, 0};
+  for (int n = 0; n < 200; ++n) {
+    const int side = n % 2;  // drive, coast
+    const Flank& g = fl[side];
+    const double phi = 40 * info.pitch * (u(rng) - 0.3);
+    std::array<double, 4> pose;
+    for (int k = 0; k < 4; ++k) pose[k] = info.pose_min[k] + (info.pose_max[k] - info.pose_min[k]) * u(rng);
+    // TELf of the flank's table, then φG for an approach of 5–95 % of the TEuL range
+    double T, gT[5];
+    const double xt[5] = {phi, pose[0], pose[1], pose[2], pose[3]};
+    g.te.eval(xt, &T, gT);
+    const double approach = (0.05 + 0.9 * u(rng)) * te_max;
+    const double wP = 150 + 100 * u(rng), wG = wP / info.ratio + 0.4 * (u(rng) - 0.5);
+    const std::array<double, BVS_NX> x = {phi, phi / info.ratio - (T + g.sigma * approach), wP, wG,
+                                          pose[0], pose[1], pose[2], pose[3]};
+    const Eval e = eval(inst, x);
+    ASSERT_EQ(e.status, BVS_OK) << bvs_last_error(inst);
+    ASSERT_EQ(e.out.contact, side == 0 ? BVS_CONTACT_DRIVE : BVS_CONTACT_COAST) << "n = " << n;
+    // the reference: the plugin's own definitions of the approach and its rate
+    const double te_loaded = phi / info.ratio - x[1] - T;
+    const double rate = wP / info.ratio - wG - gT[0] * wP;
+    const double xs[6] = {phi, g.sigma * te_loaded, pose[0], pose[1], pose[2], pose[3]};
+    const double xd[7] = {phi, g.sigma * te_loaded, g.sigma * rate, pose[0], pose[1], pose[2], pose[3]};
+    double S[6], D[6];
+    g.spring.eval(xs, S);
+    g.damping.eval(xd, D);
+    double scale = 0;
+    for (int c = 0; c < 6; ++c) scale = std::max(scale, std::abs(S[c] + D[c]));
+    for (int c = 0; c < 3; ++c) {
+      // (TELf from the value kernel there, the gradient's here: the approach may differ by rounding)
+      EXPECT_NEAR(e.out.y[BVS_Y_FORCE_GEAR + c], S[c] + D[c], 1e-12 * scale) << "n = " << n << ", F" << c;
+      EXPECT_NEAR(e.out.y[BVS_Y_MOMENT_GEAR + c], S[3 + c] + D[3 + c], 1e-12 * scale) << "n = " << n << ", M" << c;
+    }
+    ++checked[side];
+  }
+  EXPECT_EQ(checked[0], 100);
+  EXPECT_EQ(checked[1], 100);
   bvs_destroy(&inst);
 }
 
