@@ -327,9 +327,10 @@ void synthesize_pinion(const GearSet& g, const Blank& b, DerivedSet& d) {
   const LocalSynthesis& ls = *g.pinion.synthesis;
   if (b.offset != 0.0)
     throw InputError({}, "pinion.synthesis", "(given)",
-                     "local synthesis of a hypoid pinion is not validated: on the bundled hypoid set the contact analysis "
-                     "finds the path 10-17 deg and the TE parabola's vertex 0.1 rad of pinion roll away from what the "
-                     "synthesized ease-off promises (docs/flanks.md, \"Local synthesis\")",
+                     "local synthesis of a hypoid pinion is not supported yet: on the bundled hypoid set the synthesized "
+                     "ease-off meets the targets at the mean point, but a contact analysis finds it far from that form "
+                     "beyond +-0.15 of half a pitch (the mate's ease-off is a valley with strong higher-order terms) and an "
+                     "edge contact near the tip at -0.3 (docs/flanks.md, \"Local synthesis\")",
                      "a spiral bevel set (offset = 0), or modifications for a hypoid one");
   if (d.pinion_cutter.process == CuttingProcess::face_hobbing)
     throw InputError({}, "pinion.synthesis", "(given)",
