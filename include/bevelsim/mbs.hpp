@@ -73,6 +73,7 @@ class MeshPlugin {
   std::string library_;
   int z1_ = 0, z2_ = 0;
   double ratio_ = 1.0, shaft_angle_ = 0.0, te_max_ = 0.0;
+  double sin_shaft_ = 0.0, cos_shaft_ = 1.0;  ///< of the shaft angle Σ (evaluate, at α = 0)
   std::array<double, 3> axis_gear_{};  ///< the gear's axis line (z); the pinion's turns with α
   /// orientation of the drive senses along the axis lines (from the file's rotation axes)
   double sign_pinion_ = 1.0, sign_gear_ = 1.0;

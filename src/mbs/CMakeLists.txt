@@ -2,6 +2,6 @@
 # SUNDIALS; the plugin is reached through dlopen and its C header only.
 target_sources(bevelsim PRIVATE plugin.cpp model.cpp cvode_adapter.cpp simulator.cpp results.cpp)
 target_link_libraries(bevelsim PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared
-                                       SUNDIALS::sunlinsoldense_shared SUNDIALS::sunlinsolklu_shared
+                                       SUNDIALS::sunlinsolklu_shared
                                        SUNDIALS::sunmatrixdense_shared SUNDIALS::sunmatrixsparse_shared
                                        ${CMAKE_DL_LIBS})

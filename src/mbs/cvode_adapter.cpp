@@ -1,13 +1,12 @@
 // The SUNDIALS adapter: the one translation unit of bevelsim that includes SUNDIALS headers
-// (STYLE.md). CVODE BDF with a dense or KLU linear solver, the model's analytic Jacobian, root
-// finding for the backlash events, and the energy accounting as four extra states (below). Only
-// plain CVODE features are used; the library linked is CVODES.
+// (STYLE.md). CVODE BDF with a dense (this file's, below) or KLU linear solver, the model's analytic
+// Jacobian, root finding for the backlash events, and the energy accounting as four extra states
+// (below). Only plain CVODE features are used; the library linked is CVODES.
 #include <cvodes/cvodes.h>
 #include <cvodes/cvodes_ls.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_version.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
@@ -31,6 +30,359 @@ namespace bevelsim::mbs {
 namespace {
 constexpr int kWork = 4;  // the work integrals appended to the model's state
 const double kSqrtEps = std::sqrt(std::numeric_limits<double>::epsilon());
+
+// ---- CVODE's vector, matrix and linear-solver kernels, compiled with bevelsim --------------------
+// The distribution's SUNDIALS (Debian 12: libsundials 6.4.1+dfsg1) is built without optimisation
+// (-O0): its serial vector kernels, the dense LU and the dense matrix copies executed 70 % of the
+// instructions of a bench_mbs run, for vectors of 14 entries (callgrind). SUNDIALS dispatches every
+// such operation through the object's table of operations, which is per object: CVODE clones its
+// work vectors from the state vector given to CVodeInit (N_VClone copies the table) and its saved
+// Jacobian from the matrix (SUNMatClone, below), so the kernels set on those two objects are the ones
+// CVODE runs. The same arithmetic, element by element; aliasing of the output with an input, which
+// SUNDIALS allows, is safe because each element is read before it is written.
+namespace kernels {
+
+inline double* data(N_Vector v) { return NV_DATA_S(v); }
+inline sunindextype length(N_Vector v) { return NV_LENGTH_S(v); }
+
+void linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
+  const double *xd = data(x), *yd = data(y);
+  double* zd = data(z);
+  const sunindextype n = length(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
+}
+void constant(sunrealtype c, N_Vector z) { std::fill_n(data(z), length(z), c); }
+void prod(N_Vector x, N_Vector y, N_Vector z) {
+  const double *xd = data(x), *yd = data(y);
+  double* zd = data(z);
+  for (sunindextype i = 0, n = length(z); i < n; ++i) zd[i] = xd[i] * yd[i];
+}
+void div(N_Vector x, N_Vector y, N_Vector z) {
+  const double *xd = data(x), *yd = data(y);
+  double* zd = data(z);
+  for (sunindextype i = 0, n = length(z); i < n; ++i) zd[i] = xd[i] / yd[i];
+}
+void scale(sunrealtype c, N_Vector x, N_Vector z) {
+  const double* xd = data(x);
+  double* zd = data(z);
+  for (sunindextype i = 0, n = length(z); i < n; ++i) zd[i] = c * xd[i];
+}
+void abs(N_Vector x, N_Vector z) {
+  const double* xd = data(x);
+  double* zd = data(z);
+  for (sunindextype i = 0, n = length(z); i < n; ++i) zd[i] = std::abs(xd[i]);
+}
+void inv(N_Vector x, N_Vector z) {
+  const double* xd = data(x);
+  double* zd = data(z);
+  for (sunindextype i = 0, n = length(z); i < n; ++i) zd[i] = 1.0 / xd[i];
+}
+void add_const(N_Vector x, sunrealtype b, N_Vector z) {
+  const double* xd = data(x);
+  double* zd = data(z);
+  for (sunindextype i = 0, n = length(z); i < n; ++i) zd[i] = xd[i] + b;
+}
+sunrealtype dot(N_Vector x, N_Vector y) {
+  const double *xd = data(x), *yd = data(y);
+  double s = 0.0;
+  for (sunindextype i = 0, n = length(x); i < n; ++i) s += xd[i] * yd[i];
+  return s;
+}
+sunrealtype max_norm(N_Vector x) {
+  const double* xd = data(x);
+  double m = 0.0;
+  for (sunindextype i = 0, n = length(x); i < n; ++i) m = std::max(m, std::abs(xd[i]));
+  return m;
+}
+sunrealtype wsqr_sum(N_Vector x, N_Vector w) {
+  const double *xd = data(x), *wd = data(w);
+  double s = 0.0;
+  for (sunindextype i = 0, n = length(x); i < n; ++i) {
+    const double p = xd[i] * wd[i];
+    s += p * p;
+  }
+  return s;
+}
+sunrealtype wsqr_sum_mask(N_Vector x, N_Vector w, N_Vector id) {
+  const double *xd = data(x), *wd = data(w), *idd = data(id);
+  double s = 0.0;
+  for (sunindextype i = 0, n = length(x); i < n; ++i)
+    if (idd[i] > 0.0) {
+      const double p = xd[i] * wd[i];
+      s += p * p;
+    }
+  return s;
+}
+sunrealtype wrms_norm(N_Vector x, N_Vector w) {
+  return std::sqrt(wsqr_sum(x, w) / static_cast<double>(length(x)));
+}
+sunrealtype wrms_norm_mask(N_Vector x, N_Vector w, N_Vector id) {
+  return std::sqrt(wsqr_sum_mask(x, w, id) / static_cast<double>(length(x)));
+}
+sunrealtype wl2_norm(N_Vector x, N_Vector w) { return std::sqrt(wsqr_sum(x, w)); }
+sunrealtype l1_norm(N_Vector x) {
+  const double* xd = data(x);
+  double s = 0.0;
+  for (sunindextype i = 0, n = length(x); i < n; ++i) s += std::abs(xd[i]);
+  return s;
+}
+sunrealtype min(N_Vector x) {
+  const double* xd = data(x);
+  double m = xd[0];
+  for (sunindextype i = 1, n = length(x); i < n; ++i) m = std::min(m, xd[i]);
+  return m;
+}
+void compare(sunrealtype c, N_Vector x, N_Vector z) {
+  const double* xd = data(x);
+  double* zd = data(z);
+  for (sunindextype i = 0, n = length(z); i < n; ++i) zd[i] = std::abs(xd[i]) >= c ? 1.0 : 0.0;
+}
+sunbooleantype inv_test(N_Vector x, N_Vector z) {
+  const double* xd = data(x);
+  double* zd = data(z);
+  sunbooleantype ok = SUNTRUE;
+  for (sunindextype i = 0, n = length(z); i < n; ++i) {
+    if (xd[i] == 0.0) ok = SUNFALSE;
+    else zd[i] = 1.0 / xd[i];
+  }
+  return ok;
+}
+// z = Σ c_j X_j (z may be X_0)
+int linear_combination(int nv, sunrealtype* c, N_Vector* X, N_Vector z) {
+  if (nv < 1) return -1;
+  constexpr int kMax = 16;  // CVODE's combinations: at most q + 1 <= 6 vectors (Nordsieck array)
+  if (nv > kMax) {
+    N_VScale(c[0], X[0], z);  // generic: z may be X_0 only
+    for (int j = 1; j < nv; ++j) N_VLinearSum(c[j], X[j], 1.0, z, z);
+    return 0;
+  }
+  const double* x[kMax];
+  for (int j = 0; j < nv; ++j) x[j] = data(X[j]);
+  double* zd = data(z);
+  const sunindextype n = length(z);
+  for (sunindextype i = 0; i < n; ++i) {
+    double s = c[0] * x[0][i];
+    for (int j = 1; j < nv; ++j) s += c[j] * x[j][i];
+    zd[i] = s;
+  }
+  return 0;
+}
+// Z_j = a_j x + Y_j (Z_j may be Y_j)
+int scale_add_multi(int nv, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+  if (nv < 1) return -1;
+  const double* xd = data(x);
+  const sunindextype n = length(x);
+  for (int j = 0; j < nv; ++j) {
+    const double* yd = data(Y[j]);
+    double* zd = data(Z[j]);
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a[j] * xd[i] + yd[i];
+  }
+  return 0;
+}
+
+void install(N_Vector v) {
+  N_Vector_Ops o = v->ops;
+  o->nvlinearsum = linear_sum;
+  o->nvconst = constant;
+  o->nvprod = prod;
+  o->nvdiv = div;
+  o->nvscale = scale;
+  o->nvabs = abs;
+  o->nvinv = inv;
+  o->nvaddconst = add_const;
+  o->nvdotprod = dot;
+  o->nvmaxnorm = max_norm;
+  o->nvwrmsnorm = wrms_norm;
+  o->nvwrmsnormmask = wrms_norm_mask;
+  o->nvmin = min;
+  o->nvwl2norm = wl2_norm;
+  o->nvl1norm = l1_norm;
+  o->nvcompare = compare;
+  o->nvinvtest = inv_test;
+  o->nvlinearcombination = linear_combination;
+  o->nvscaleaddmulti = scale_add_multi;
+  o->nvdotprodlocal = dot;
+  o->nvmaxnormlocal = max_norm;
+  o->nvminlocal = min;
+  o->nvl1normlocal = l1_norm;
+  o->nvinvtestlocal = inv_test;
+  o->nvwsqrsumlocal = wsqr_sum;
+  o->nvwsqrsummasklocal = wsqr_sum_mask;
+}
+
+// The dense matrix: CVODE's Newton matrix I − γJ is formed from the saved Jacobian each setup.
+int mat_zero(SUNMatrix A) {
+  std::fill_n(SM_DATA_D(A), SM_LDATA_D(A), 0.0);
+  return 0;
+}
+int mat_copy(SUNMatrix A, SUNMatrix B) {  // B = A
+  if (SM_LDATA_D(A) != SM_LDATA_D(B)) return -1;
+  std::copy_n(SM_DATA_D(A), SM_LDATA_D(A), SM_DATA_D(B));
+  return 0;
+}
+int mat_scale_add_identity(sunrealtype c, SUNMatrix A) {  // A = c A + I
+  double* a = SM_DATA_D(A);
+  const sunindextype m = SM_ROWS_D(A), n = SM_COLUMNS_D(A);
+  for (sunindextype k = 0; k < m * n; ++k) a[k] *= c;
+  for (sunindextype k = 0; k < std::min(m, n); ++k) a[k + k * m] += 1.0;
+  return 0;
+}
+void install(SUNMatrix A);
+SUNMatrix mat_clone(SUNMatrix A) {
+  SUNMatrix B = SUNDenseMatrix(SM_ROWS_D(A), SM_COLUMNS_D(A), A->sunctx);
+  if (B) install(B);
+  return B;
+}
+void install(SUNMatrix A) {
+  A->ops->zero = mat_zero;
+  A->ops->copy = mat_copy;
+  A->ops->scaleaddi = mat_scale_add_identity;
+  A->ops->clone = mat_clone;
+}
+
+// The dense linear solver. The work integrals W do not enter the right-hand side, so the Newton
+// matrix is block lower triangular, [A, 0; C, I] with A = I − γJ_yy and C = −γ ∂P/∂y: only A needs
+// factorising (LU with partial pivoting, as SUNDIALS' dense solver), and W's part of the solution
+// follows by substitution, x_W = b_W − C x_y. The solves (one per Newton iteration, ten or more per
+// factorisation) then multiply by K = [A⁻¹; −C A⁻¹], formed once per setup from the LU: a dense
+// product of 14 × 10 entries costs a fraction of the triangular solves with their short inner loops.
+// The Newton iteration needs no more accuracy than that (it converges with Jacobians several steps
+// old). A matrix without the block structure (never from this adapter) is inverted whole.
+struct BlockLU {
+  int n = 0;  // the leading block
+  int m = 0;  // the order inverted at the last setup: n, or N without the structure
+  int N = 0;
+  std::vector<double> lu;  // m × m, column-major
+  std::vector<int> piv;
+  std::vector<double> K;    // N × m, row-major
+  std::vector<double> rhs;  // scratch: b_y
+  sunindextype last_flag = 0;
+};
+BlockLU& content(SUNLinearSolver S) { return *static_cast<BlockLU*>(S->content); }
+
+SUNLinearSolver_Type ls_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
+SUNLinearSolver_ID ls_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+sunindextype ls_last_flag(SUNLinearSolver S) { return content(S).last_flag; }
+int ls_setup(SUNLinearSolver S, SUNMatrix A) {
+  BlockLU& f = content(S);
+  const int N = static_cast<int>(SM_ROWS_D(A));
+  if (N != f.N || SM_COLUMNS_D(A) != N) return SUNLS_ILL_INPUT;
+  const double* a = SM_DATA_D(A);
+  bool block = true;
+  for (int c = f.n; c < N && block; ++c)
+    for (int r = 0; r < N; ++r)
+      if (a[r + c * N] != (r == c ? 1.0 : 0.0)) {
+        block = false;
+        break;
+      }
+  const int m = block ? f.n : N;
+  const auto mm = static_cast<std::size_t>(m);
+  f.m = m;
+  f.lu.resize(mm * mm);
+  f.piv.resize(mm);
+  f.rhs.resize(mm);
+  f.K.assign(static_cast<std::size_t>(N) * mm, 0.0);
+  for (int c = 0; c < m; ++c) std::copy_n(a + c * N, m, f.lu.data() + c * m);
+  // LU with partial pivoting, column by column, whole rows swapped (as LAPACK's dgetf2)
+  double* lu = f.lu.data();
+  for (int k = 0; k < m; ++k) {
+    int p = k;
+    double big = std::abs(lu[k + k * m]);
+    for (int r = k + 1; r < m; ++r)
+      if (std::abs(lu[r + k * m]) > big) {
+        big = std::abs(lu[r + k * m]);
+        p = r;
+      }
+    f.piv[static_cast<std::size_t>(k)] = p;
+    if (big == 0.0) {
+      f.last_flag = k + 1;
+      return SUNLS_LUFACT_FAIL;
+    }
+    if (p != k)
+      for (int c = 0; c < m; ++c) std::swap(lu[k + c * m], lu[p + c * m]);
+    const double inv = 1.0 / lu[k + k * m];
+    for (int r = k + 1; r < m; ++r) lu[r + k * m] *= inv;
+    for (int c = k + 1; c < m; ++c) {
+      const double u = lu[k + c * m];
+      if (u != 0.0)
+        for (int r = k + 1; r < m; ++r) lu[r + c * m] -= lu[r + k * m] * u;
+    }
+  }
+  // A⁻¹ column by column: P, L (unit diagonal), U applied to the unit vectors
+  std::vector<double>& e = f.rhs;
+  for (int j = 0; j < m; ++j) {
+    std::fill(e.begin(), e.end(), 0.0);
+    e[static_cast<std::size_t>(j)] = 1.0;
+    for (int k = 0; k < m; ++k) {
+      const int p = f.piv[static_cast<std::size_t>(k)];
+      if (p != k) std::swap(e[static_cast<std::size_t>(k)], e[static_cast<std::size_t>(p)]);
+    }
+    double* v = e.data();
+    for (int k = 0; k < m; ++k) {  // v is zero above the permuted unit entry
+      const double vk = v[k];
+      if (vk != 0.0)
+        for (int r = k + 1; r < m; ++r) v[r] -= lu[r + k * m] * vk;
+    }
+    for (int k = m - 1; k >= 0; --k) {
+      const double vk = v[k] /= lu[k + k * m];
+      for (int r = 0; r < k; ++r) v[r] -= lu[r + k * m] * vk;
+    }
+    for (int r = 0; r < m; ++r) f.K[static_cast<std::size_t>(r) * mm + static_cast<std::size_t>(j)] = e[static_cast<std::size_t>(r)];
+  }
+  // W's rows: −C A⁻¹
+  for (int r = m; r < N; ++r) {
+    double* kr = f.K.data() + static_cast<std::size_t>(r) * mm;
+    for (int c = 0; c < m; ++c) {
+      const double cv = a[r + c * N];
+      if (cv == 0.0) continue;
+      const double* ki = f.K.data() + static_cast<std::size_t>(c) * mm;  // row c of A⁻¹
+      for (int j = 0; j < m; ++j) kr[j] -= cv * ki[j];
+    }
+  }
+  f.last_flag = 0;
+  return SUNLS_SUCCESS;
+}
+int ls_solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) {
+  BlockLU& f = content(S);
+  if (f.m == 0) return SUNLS_ILL_INPUT;  // no setup yet
+  const int m = f.m, N = f.N;
+  const auto mm = static_cast<std::size_t>(m);
+  double* xd = data(x);
+  double* by = f.rhs.data();
+  std::copy_n(data(b), m, by);  // x may be b
+  const double* bw = data(b) + m;
+  for (int r = 0; r < N; ++r) {
+    const double* kr = f.K.data() + static_cast<std::size_t>(r) * mm;
+    double s = 0.0;
+    for (std::size_t c = 0; c < mm; ++c) s += kr[c] * by[c];
+    xd[r] = r < m ? s : bw[r - m] + s;
+  }
+  return SUNLS_SUCCESS;
+}
+int ls_free(SUNLinearSolver S) {
+  if (!S) return SUNLS_SUCCESS;
+  delete static_cast<BlockLU*>(S->content);
+  S->content = nullptr;
+  SUNLinSolFreeEmpty(S);
+  return SUNLS_SUCCESS;
+}
+SUNLinearSolver block_lu(int n, int N, SUNContext ctx) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  if (!S) return nullptr;
+  S->ops->gettype = ls_type;
+  S->ops->getid = ls_id;
+  S->ops->setup = ls_setup;
+  S->ops->solve = ls_solve;
+  S->ops->lastflag = ls_last_flag;
+  S->ops->free = ls_free;
+  auto* f = new BlockLU;
+  f->n = n;
+  f->N = N;
+  S->content = f;
+  return S;
+}
+
+}  // namespace kernels
 }  // namespace
 
 struct Integrator::Impl {
@@ -63,8 +415,8 @@ struct Integrator::Impl {
   static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
     auto* self = static_cast<Impl*>(data);
     try {
-      const double* yy = N_VGetArrayPointer(y);
-      double* yd = N_VGetArrayPointer(ydot);
+      const double* yy = NV_DATA_S(y);
+      double* yd = NV_DATA_S(ydot);
       const int flag = self->model->rhs(t, yy, yd);
       const auto p = self->model->powers(t, yy);
       std::memcpy(yd + self->n, p.data(), sizeof(double) * kWork);
@@ -84,8 +436,8 @@ struct Integrator::Impl {
   // holds it, and 1e-9 J set the step, simulator.cpp.)
   static int error_weights(N_Vector y, N_Vector ewt, void* data) {
     auto* self = static_cast<Impl*>(data);
-    const double* yy = N_VGetArrayPointer(y);
-    double* w = N_VGetArrayPointer(ewt);
+    const double* yy = NV_DATA_S(y);
+    double* w = NV_DATA_S(ewt);
     const std::size_t N = self->atol.size();
     for (std::size_t i = 0; i < N; ++i) {
       const double tol = self->rtol * std::abs(yy[i]) + self->atol[i];
@@ -126,7 +478,7 @@ struct Integrator::Impl {
     auto* self = static_cast<Impl*>(data);
     try {
       // SUNDIALS dense matrices are column-major with the leading dimension N, like `dense`
-      self->jacobian(t, N_VGetArrayPointer(y));
+      self->jacobian(t, NV_DATA_S(y));
       std::copy(self->dense.begin(), self->dense.end(), SUNDenseMatrix_Data(J));
       return 0;
     } catch (...) {
@@ -137,7 +489,7 @@ struct Integrator::Impl {
   static int jac_sparse(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector, N_Vector) {
     auto* self = static_cast<Impl*>(data);
     try {
-      self->jacobian(t, N_VGetArrayPointer(y));
+      self->jacobian(t, NV_DATA_S(y));
       const int n = self->n, N = n + kWork;
       // column-compressed: the model's block where nonzero (the models are small; KLU exploits the
       // sparsity), W's rows in full (a fixed pattern, whatever the differences give) and the
@@ -167,7 +519,7 @@ struct Integrator::Impl {
   static int roots(sunrealtype t, N_Vector y, sunrealtype* g, void* data) {
     auto* self = static_cast<Impl*>(data);
     try {
-      self->model->roots(t, N_VGetArrayPointer(y), g);
+      self->model->roots(t, NV_DATA_S(y), g);
       return 0;
     } catch (...) {
       self->pending = std::current_exception();
@@ -191,7 +543,9 @@ Integrator::Integrator(const Model& model, const std::vector<double>& y0, double
   const sunindextype N = m.n + kWork;
   m.check(SUNContext_Create(NULL, &m.ctx), "SUNContext_Create");
   m.y = N_VNew_Serial(N, m.ctx);
-  double* yy = N_VGetArrayPointer(m.y);
+  if (!m.y) throw NumericalError("mbs: cannot create the state vector");
+  kernels::install(m.y);  // before CVodeInit, which clones it
+  double* yy = NV_DATA_S(m.y);
   std::copy(y0.begin(), y0.end(), yy);
   std::fill(yy + m.n, yy + N, 0.0);  // W(t0) = 0
   m.mem = CVodeCreate(CV_BDF, m.ctx);
@@ -215,7 +569,8 @@ Integrator::Integrator(const Model& model, const std::vector<double>& y0, double
     m.LS = SUNLinSol_KLU(m.y, m.A, m.ctx);
   } else {
     m.A = SUNDenseMatrix(N, N, m.ctx);
-    m.LS = SUNLinSol_Dense(m.y, m.A, m.ctx);
+    if (m.A) kernels::install(m.A);
+    m.LS = kernels::block_lu(m.n, static_cast<int>(N), m.ctx);
   }
   if (!m.A || !m.LS) throw NumericalError("mbs: cannot create the linear solver");
   m.check(CVodeSetLinearSolver(m.mem, m.LS, m.A), "CVodeSetLinearSolver");
@@ -234,7 +589,7 @@ void Integrator::advance_to(double tout) {
     sunrealtype t = t_;
     const int flag = CVode(m.mem, tout, m.y, &t, CV_NORMAL);
     if (m.pending) std::rethrow_exception(std::exchange(m.pending, nullptr));
-    const double* yy = N_VGetArrayPointer(m.y);
+    const double* yy = NV_DATA_S(m.y);
     if (flag < 0) {
       std::ostringstream os;
       os << "mbs: CVODE failed at t = " << t << " s (flag " << flag << ": " << m.last_message << "); state:";

@@ -67,6 +67,12 @@ Model::Model(const Scenario& s, const MeshPlugin& mesh, double driver_speed, dou
   if (llt.info() != Eigen::Success) throw NumericalError("mbs: the mass matrix is not positive definite");
   Minv_ = llt.solve(Eigen::MatrixXd::Identity(ng_, ng_));
   MT_ = Minv_ * T_.transpose();
+  for (int c = 0; c < ng_; ++c)
+    for (int r = 0; r < nb_; ++r)
+      if (T_(r, c) != 0.0) T_nz_.push_back({r, c, T_(r, c)});
+  for (int c = 0; c < nb_; ++c)
+    for (int r = 0; r < ng_; ++r)
+      if (MT_(r, c) != 0.0) MT_nz_.push_back({r, c, MT_(r, c)});
 
   for (const auto& c : s.couplings) {
     Element e{at(c.from), at(c.to), c.stiffness, c.damping, 0.5 * c.backlash};
@@ -253,19 +259,16 @@ void Model::torques(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& q
 }
 
 void Model::bodies(double t, const double* y, Eigen::VectorXd& q, Eigen::VectorXd& qd) const {
-  Eigen::Map<const Eigen::VectorXd> u(y, ng_), ud(y + ng_, ng_);
   double r, rd, rdd;
   drive(t, r, rd, rdd);
-  Eigen::VectorXd& g = cache_.g;
-  g.resize(ng_);
-  g.noalias() = G_ * r;
-  g += u;
-  q.resize(nb_);
-  q.noalias() = T_ * g;
-  g.noalias() = G_ * rd;
-  g += ud;
-  qd.resize(nb_);
-  qd.noalias() = T_ * g;
+  // q = T (G r + u), q̇ = T (G ṙ + u̇)
+  q.setZero(nb_);
+  qd.setZero(nb_);
+  const double* ud = y + ng_;
+  for (const Entry& e : T_nz_) {
+    q[e.row] += e.value * (G_[e.col] * r + y[e.col]);
+    qd[e.row] += e.value * (G_[e.col] * rd + ud[e.col]);
+  }
   if (prescribed_ >= 0) {
     q[prescribed_] = r;
     qd[prescribed_] = rd;
@@ -334,7 +337,8 @@ int Model::rhs(double t, const double* y, double* ydot) const {
   out.head(ng_) = Eigen::Map<const Eigen::VectorXd>(y + ng_, ng_);
   double r, rd, rdd;
   drive(t, r, rd, rdd);
-  out.segment(ng_, ng_).noalias() = MT_ * c.tau;
+  out.segment(ng_, ng_).setZero();
+  for (const Entry& e : MT_nz_) out[ng_ + e.row] += e.value * c.tau[e.col];
   if (rdd != 0.0) out.segment(ng_, ng_) -= G_ * rdd;
   if (nz_) out[2 * ng_] = driver_speed_ - c.qd[driven_];
   for (std::size_t k = 0; k < 4; ++k)
@@ -393,16 +397,7 @@ void Model::roots(double t, const double* y, double* g) const {
   }
 }
 
-Model::Outputs Model::outputs(double t, const double* y) const {
-  const Cache& c = at(t, y);
-  Outputs o;
-  o.mesh = c.mesh;
-  o.driver_torque = c.driver_torque;
-  o.pose = c.pose;
-  o.q = c.q;
-  o.qd = c.qd;
-  return o;
-}
+const Model::Outputs& Model::outputs(double t, const double* y) const { return at(t, y); }
 
 double Model::energy(double t, const double* y) const {
   Eigen::VectorXd q, qd;

@@ -49,7 +49,8 @@ class Model {
     std::array<double, 4> pose{};
     Eigen::VectorXd q, qd;  ///< body angles and speeds
   };
-  Outputs outputs(double t, const double* y) const;
+  /// The outputs at (t, y); the reference is valid until the model is next evaluated at another point.
+  const Outputs& outputs(double t, const double* y) const;
   /// Kinetic energy of all bodies and elastic energy of the couplings (not of the mesh).
   double energy(double t, const double* y) const;
 
@@ -91,19 +92,24 @@ class Model {
   /// Everything at one (t, y), computed once: the integrator asks for the right-hand side and the
   /// energy rates at the same point, and the sampler asks for outputs there too. Not thread-safe: a
   /// Model belongs to one run.
-  struct Cache {
+  struct Cache : Outputs {
     double t = 0.0;
     bool valid = false;
     std::vector<double> y;
-    Eigen::VectorXd g, q, qd, tau;
-    MeshPlugin::Torques mesh;
-    std::array<double, 4> pose{};
+    Eigen::VectorXd tau;
     std::array<double, 4> powers{};
-    double driver_torque = 0.0;
   };
   const Cache& at(double t, const double* y) const;
   mutable Cache cache_;
   Eigen::MatrixXd MT_;    // M⁻¹ Tᵀ
+  // The nonzero entries of T and M⁻¹ Tᵀ (row, column, value), for the products of every right-hand
+  // side: a few entries of mostly 0 and 1, where Eigen's general matrix-vector kernel cost more than
+  // the arithmetic (bench_mbs).
+  struct Entry {
+    int row, col;
+    double value;
+  };
+  std::vector<Entry> T_nz_, MT_nz_;
 
   const MeshPlugin& mesh_;
   int nb_ = 0, ng_ = 0, nz_ = 0;

@@ -81,6 +81,8 @@ MeshPlugin::MeshPlugin(const Scenario::Mesh& mesh, const std::filesystem::path& 
   z2_ = info.teeth_gear;
   ratio_ = info.ratio;
   shaft_angle_ = info.shaft_angle;
+  sin_shaft_ = std::sin(shaft_angle_);
+  cos_shaft_ = std::cos(shaft_angle_);
   te_max_ = info.te_loaded_max;
 
   // The drive senses of the two rotation axes come from the file (bvs_info's rotation axes: the
@@ -124,9 +126,10 @@ MeshPlugin::Torques MeshPlugin::evaluate(double phi_p, double phi_g, double omeg
     throw NumericalError("mesh-force plugin " + library_ + ": " + api_->last_error(instance_) + " (at φP = " +
                          units::format_number(phi_p) + " rad, φG = " + units::format_number(phi_g) +
                          " rad, ωP = " + units::format_number(omega_p) + " rad/s)");
-  // the pinion axis turns with the shaft-angle change α
+  // the pinion axis turns with the shaft-angle change α (usually zero: then Σ's sine and cosine)
   const double s = shaft_angle_ + pose[3];
-  const std::array<double, 3> ep = {0.0, std::sin(s), std::cos(s)};
+  const double sin_s = pose[3] == 0.0 ? sin_shaft_ : std::sin(s), cos_s = pose[3] == 0.0 ? cos_shaft_ : std::cos(s);
+  const std::array<double, 3> ep = {0.0, sin_s, cos_s};
   Torques t;
   t.status = st;
   t.contact = out.contact;
@@ -141,7 +144,7 @@ MeshPlugin::Torques MeshPlugin::evaluate(double phi_p, double phi_g, double omeg
   // generalised pose forces: V moves the pinion along +x, H along its axis ep, G the gear along +z,
   // α turns the pinion axis about −x (de_p/dα = −x × e_p) around O_P
   const double* y = out.y;
-  const std::array<double, 3> dep = {0.0, std::cos(s), -std::sin(s)};  // d(ep)/dα
+  const std::array<double, 3> dep = {0.0, cos_s, -sin_s};  // d(ep)/dα
   t.pose_force = {y[BVS_Y_FORCE_PINION + 0], dot(ep, &y[BVS_Y_FORCE_PINION]), y[BVS_Y_FORCE_GEAR + 2],
                   -y[BVS_Y_MOMENT_PINION + 0]};
   if (with_jacobian) {

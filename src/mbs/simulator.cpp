@@ -118,7 +118,7 @@ RunResult Simulator::run(const SimulationOptions& opt) {
   double force_sum = 0, force_peak = 0;
   long kept_n = 0;
   auto record = [&](double t, const std::vector<double>& y, bool in_keep) {
-    const Model::Outputs o = model.outputs(t, y.data());
+    const Model::Outputs& o = model.outputs(t, y.data());
     const Eigen::VectorXd& q = o.q;
     const Eigen::VectorXd& qd = o.qd;
     r.time.push_back(t);
@@ -180,6 +180,19 @@ RunResult Simulator::run(const SimulationOptions& opt) {
                               : k_end;
   long ks = k_keep, ke = k_end, kb = k0;
   for (;;) {
+    {  // the histories' final size: no reallocation and copying while sampling
+      const auto ns = static_cast<std::size_t>(ke - kb + 1);
+      r.time.reserve(ns);
+      for (auto& v : r.angle) v.reserve(ns);
+      for (auto& v : r.speed) v.reserve(ns);
+      r.te_total.reserve(ns);
+      r.te_load_free.reserve(ns);
+      r.te_loaded.reserve(ns);
+      r.driver_torque.reserve(ns);
+      r.mesh_wrench.reserve(ns);
+      r.pose_history.reserve(ns);
+      kept_te.reserve(static_cast<std::size_t>(ke - ks));
+    }
     for (long k = kb; k <= ke; ++k) {
       const double t = static_cast<double>(k) * dt;
       if (t > integ.time()) integ.advance_to(t);
