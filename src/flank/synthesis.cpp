@@ -325,6 +325,11 @@ BearingContact bearing_contact(const Blank& b, const FlankGrid& pinion_flank, co
 
 void synthesize_pinion(const GearSet& g, const Blank& b, DerivedSet& d) {
   const LocalSynthesis& ls = *g.pinion.synthesis;
+  if (g.gear.machining == MachiningMethod::formate)
+    throw InputError({}, "pinion.synthesis", "(given)",
+                     "local synthesis on a Formate gear's imitating pinion is not supported yet (its trial generations "
+                     "fail next to the imitating settings, and the changed tool misses the root cone of a hypoid pinion)",
+                     "a generated gear (no gear.machining = \"formate\")");
   if (b.offset != 0.0)
     throw InputError({}, "pinion.synthesis", "(given)",
                      "local synthesis of a hypoid pinion is not supported yet: on the bundled hypoid set the synthesized "

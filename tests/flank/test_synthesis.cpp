@@ -307,6 +307,11 @@ TEST(Synthesis, ImpossibleTargetsNameTheKey) {
   GearSet hy = derived_set("hypoid_axle.toml");
   hy.pinion.synthesis = targets();
   EXPECT_EQ(refused_key(hy), "pinion.synthesis");
+  // not on a Formate gear's imitating pinion yet
+  GearSet fo = derived_set("spiral_bevel.toml");
+  fo.gear.machining = MachiningMethod::formate;
+  fo.pinion.synthesis = targets();
+  EXPECT_EQ(refused_key(fo), "pinion.synthesis");
   // face hobbing completes both flanks in one cut
   GearSet h = derived_set("spiral_bevel.toml");
   h.gear.cutter = load_gear_set(std::string(BEVELSIM_SOURCE_DIR) + "/data/examples/spiral_bevel.toml").gear.cutter;
