@@ -205,6 +205,9 @@ struct FlankOptions {
   /// Fail (InputError) where the slot bottom lies more than the clearance above the root cone; false:
   /// only record it in FlankGrid::root_excess (derive_settings sizes a Formate tool's depth from it).
   bool check_root = true;
+  /// Grading b of the flank rows toward the root, u + 1 = 2 ((1 - b) xi + b xi^2) (0: uniform, 1:
+  /// quadratic; generate.cpp says why 1).
+  double root_grading = 1.0;
 };
 
 /// Continuous surface of one flank: a bicubic tensor-product spline through the grid points over

@@ -288,12 +288,17 @@ FlankGrid generate_flank(const Blank& b, MemberId m, FlankSide side, const Machi
   g.regions.assign(N, Region::flank);
   g.modification.assign(N, 0.0);
   // Flank rows: u is linear in the height above the fillet boundary (u = -1) to the face cone (+1); the
-  // rows are graded toward the root, u + 1 = 2 ((1 - b) xi + b xi^2), xi = i/(np - 1), b = 0.35 (first
-  // interval 0.65, last 1.35 of the uniform one). Why: near the root at the toe of a small pinion the
-  // flank comes close to its limit line, where the point grows like sqrt(u + 1 + e); with uniform rows
-  // the bicubic surface erred 0.119 um there at 30 x 60 (spiral-bevel pinion, drive flank), graded rows
-  // 0.048 um; everywhere else the error stays below 0.01 um.
-  constexpr double kRootGrading = 0.35;
+  // rows are graded toward the root, u + 1 = 2 ((1 - b) xi + b xi^2), xi = i/(np - 1), b =
+  // FlankOptions::root_grading (1 by default: u + 1 = 2 xi^2). Why: near the root the flank comes close
+  // to its limit line, where the point grows like sqrt(u + 1 + e); in xi that is sqrt(2 xi^2 + e),
+  // smooth, and the bicubic surface's error no longer grows like the first interval. At 30 x 60 the
+  // worst flank error of the bundled sets was 0.119 um with uniform rows (spiral-bevel pinion, drive
+  // flank at the toe), 0.048 um with b = 0.35 and is 0.001 um with b = 1; the imitating pinion of a
+  // Formate gear, closer to its limit line, erred 0.19 um with b = 0.35 and 0.007 um with b = 1.
+  const double kRootGrading = opt.root_grading;
+  if (!(kRootGrading >= 0.0 && kRootGrading <= 1.0))
+    throw InputError({}, "flanks.root_grading", std::to_string(kRootGrading), "grading of the flank rows out of range",
+                     "0 (uniform) ... 1 (quadratic)");
   for (int i = 0; i < np; ++i) {
     const double xi = static_cast<double>(i) / (np - 1);
     g.u[nf + i] = -1.0 + 2.0 * ((1.0 - kRootGrading) * xi + kRootGrading * xi * xi);

@@ -294,6 +294,7 @@ FlankOptions trial_options() {
   o.include_fillet = false;
   o.apply_modifications = false;
   o.check_root = false;
+  o.root_grading = 0.35;  // rows near the mean point as dense as the fit around it was validated with
   return o;
 }
 

@@ -374,10 +374,18 @@ TEST(Generate, FilletRowsAreASmoothFunctionOfUAndV) {
 // twice the density (every node solved by Newton to a meshing residual < 1e-10, the nodes at or near
 // the cell midpoints of the coarse grid). Before the flank rows were graded toward the root the
 // spiral-bevel pinion's drive flank erred 0.119 um at the toe-root corner; with np/3 fillet rows the
-// hypoid pinion's coast fillet 0.31 um.
+// hypoid pinion's coast fillet 0.31 um. Also the flanks of the imitating pinions of Formate gears (derived
+// settings), which come closer to their limit lines at the root: 0.19 um with the rows graded by b = 0.35,
+// 0.007 um with b = 1 (their fillets are not held to the target: docs/flanks.md, known limits).
 TEST(Generate, ContinuousSurfaceFitsBelowATenthOfAMicrometreOnTheBundledSets) {
-  for (const char* file : {"spiral_bevel.toml", "hypoid_axle.toml"}) {
-    const GearSet g = load_gear_set(std::string(BEVELSIM_SOURCE_DIR) + "/data/examples/" + file);
+  for (const char* file : {"spiral_bevel.toml", "hypoid_axle.toml", "spiral_bevel.toml formate", "hypoid_axle.toml formate"}) {
+    const std::string name(file);
+    const bool formate = name.find(" formate") != std::string::npos;
+    GearSet g = load_gear_set(std::string(BEVELSIM_SOURCE_DIR) + "/data/examples/" + name.substr(0, name.find(' ')));
+    if (formate) {
+      g = test::derived_example(name.substr(0, name.find(' ')).c_str());
+      g.gear.machining = MachiningMethod::formate;
+    }
     FlankOptions o, dense;
     o.apply_modifications = dense.apply_modifications = false;
     dense.profile_points = 2 * o.profile_points - 1;
@@ -385,10 +393,9 @@ TEST(Generate, ContinuousSurfaceFitsBelowATenthOfAMicrometreOnTheBundledSets) {
     const GearSetFlanks f = generate_flanks(g, o);
     for (MemberId m : {MemberId::pinion, MemberId::gear}) {
       const MemberFlanks& mf = f.member(m);
-      const Machine machine(mf.machine, mf.cutter, mf.teeth);
       for (FlankSide side : {FlankSide::drive, FlankSide::coast}) {
         const FlankGrid& grid = mf.flank(side);
-        FlankGrid ref = generate_flank(f.blank, m, side, machine, dense);
+        FlankGrid ref = generate_flank(f.blank, m, side, Machine(mf.machine_of(side), mf.cutter, mf.teeth), dense);
         const Eigen::Matrix3d turn = Eigen::AngleAxisd(grid.phase - ref.phase, V3::UnitZ()).toRotationMatrix();
         const FlankSurface surface(grid);
         double worst[2] = {0, 0};  // flank, fillet
@@ -402,7 +409,9 @@ TEST(Generate, ContinuousSurfaceFitsBelowATenthOfAMicrometreOnTheBundledSets) {
         const std::string what = std::string(file) + (m == MemberId::pinion ? " pinion " : " gear ") +
                                  (side == FlankSide::drive ? "drive" : "coast");
         EXPECT_LT(worst[0], 0.1e-6) << what << " flank";
-        EXPECT_LT(worst[1], 0.1e-6) << what << " fillet";
+        if (!formate) {
+          EXPECT_LT(worst[1], 0.1e-6) << what << " fillet";
+        }
         EXPECT_GT(worst[0], 0.0) << what;  // measured between the nodes, not at them
       }
     }
