@@ -6,9 +6,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <string>
 
@@ -183,6 +185,38 @@ TEST(FlanksCli, BadInputExitsWithStatusTwoAndTheFileLineMessage) {
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_EQ(r.err.rfind(tilted.string() + ": error: pinion.machine", 0), 0u) << r.err;
     EXPECT_FALSE(fs::exists(dir / "tilted" / "flanks.h5"));
+  }
+  fs::remove_all(dir);
+}
+
+// The bundled example with local synthesis, end to end: `bevelsim flanks` derives the pinion settings per
+// flank and reports the bearing contact it reads from the ease-off (flank::bearing_contact) next to the
+// targets of the file; the reference is the file's [pinion.synthesis] (the synthesis itself is checked
+// against a contact analysis in test_synthesis.cpp). Tolerances: 1.5 deg, 5 %, 10 % (the report is read on
+// the 20 x 40 output grid, the synthesis works on its own 21 x 33 grid).
+TEST(CliFlanks, SynthesizedExampleReportsItsBearingContact) {
+  const fs::path example = fs::path(BEVELSIM_SOURCE_DIR) / "data/examples/spiral_bevel_synthesized.toml";
+  const fs::path dir = temp_dir();
+  const auto r = run(kCli + " flanks " + quote(example.string()) + " -o " + quote((dir / "out").string()) +
+                         " --profile-points 20 --face-points 40",
+                     300);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const GearSet g = load_gear_set(example);
+  ASSERT_TRUE(g.pinion.synthesis.has_value());
+  for (const char* side : {"drive", "coast"}) {
+    const ContactTarget& t = std::string(side) == "drive" ? *g.pinion.synthesis->drive : *g.pinion.synthesis->coast;
+    const std::string key = std::string("bearing contact ") + side + " at the mean point: path ";
+    const auto at = r.out.find(key);
+    ASSERT_NE(at, std::string::npos) << r.out;
+    double path = 0, ellipse = 0, deformation = 0, te = 0;
+    ASSERT_EQ(std::sscanf(r.out.c_str() + at + key.size(), "%lf deg from the profile, ellipse %lf mm at %lf um, TE parabola %lf",
+                          &path, &ellipse, &deformation, &te),
+              4)
+        << r.out.substr(at, 200);
+    EXPECT_NEAR(path, t.path_angle * 180.0 / std::numbers::pi, 1.5) << side;
+    EXPECT_NEAR(ellipse * 1e-3, t.ellipse_length, 0.05 * t.ellipse_length) << side;
+    EXPECT_NEAR(deformation * 1e-6, g.pinion.synthesis->deformation, 0.01e-6) << side;
+    EXPECT_NEAR(te * 1e-6, t.te_amplitude, 0.10 * t.te_amplitude) << side;
   }
   fs::remove_all(dir);
 }

@@ -73,9 +73,9 @@ void print_gear_set(const GearSet& g) {
           std::string(m->cutter->process == CuttingProcess::face_hobbing ? "face hobbing" : "face milling") + ", rc0 " +
               fmt(m->cutter->nominal_radius * 1e3) + " mm",
           p ? "pinion cutter" : "gear cutter");
-    std::string how = !m->machine ? (m->synthesis ? "derived later, by local synthesis per flank" : "derived later")
+    std::string how = !m->machine ? (m->synthesis ? "synthesized per flank" : "derived later")
                                   : (m->machine->method == MachiningMethod::generated ? "generated" : "Formate");
-    if (m->machine && m->coast_machine) how += ", coast flank with its own settings";
+    if (m->machine && m->coast_machine) how += ", coast apart";
     row(p ? "machine1" : "machine2", how, p ? "pinion machine settings" : "gear machine settings");
   }
   row("mods", std::to_string(g.modifications.size()), "flank modifications and deviations");
