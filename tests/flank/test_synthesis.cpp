@@ -356,3 +356,14 @@ TEST(Synthesis, GivenCoastSettingsCutTheCoastFlank) {
                               (c.pinion.coast.parameters[k] - f.pinion.coast.parameters[k]).norm());
   EXPECT_GT(most, 1e-6);
 }
+
+// The mirror-image set (the other hand): the targets are defined on each flank's own frame (profile
+// direction, face direction toward the heel), so the same targets are reached.
+TEST(Synthesis, TheOtherHandReachesTheSameBearingContact) {
+  GearSet g = derived_set("spiral_bevel.toml");
+  g.pinion_hand = g.pinion_hand == Hand::left ? Hand::right : Hand::left;
+  g.pinion.synthesis = targets();
+  const GearSetFlanks f = generate_flanks(g, fine());
+  expect_reached(f, FlankSide::drive, *g.pinion.synthesis->drive, g.pinion.synthesis->deformation);
+  expect_reached(f, FlankSide::coast, *g.pinion.synthesis->coast, g.pinion.synthesis->deformation);
+}
