@@ -26,12 +26,14 @@ static void paper_drivetrain_3000rpm(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
   replace("rtol = 1e-6", "rtol = 1e-" + std::to_string(k));
   if (k <= 3) replace("atol = 1e-9", "atol = 1e-8");
-  const fs::path f = src.parent_path().parent_path() / "build" / "bench_mbs_3000rpm.toml";
+  // the scenario goes to the temporary folder, not into the source tree
+  const fs::path f = fs::temp_directory_path() / ("bevelsim-bench-mbs-3000rpm-1e-" + std::to_string(k) + ".toml");
   fs::create_directories(f.parent_path());
   // the scenario refers to its diagram by a relative path: point it at the bundled file
   replace("diagram = \"hypoid_axle_synthetic.h5\"", "diagram = \"" + (src / "hypoid_axle_synthetic.h5").string() + "\"");
   std::ofstream(f) << text;
   const bevelsim::Scenario sc = bevelsim::load_scenario(f);
+  fs::remove(f);
   bevelsim::mbs::Simulator sim(sc, BEVELSIM_MESH_PLUGIN);
   bevelsim::mbs::RunResult r;
   for (auto _ : state) {
