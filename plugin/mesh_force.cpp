@@ -84,8 +84,7 @@ struct bvs_instance {
   // hold for every call.
   SlotPlan first[kMaxSlots] = {}, later[kMaxSlots] = {};
   int nfirst = 0, nlater = 0, rate_from = 0, nvaried = 0;
-  dg::Grid::Support fixed_sup[kMaxSlots] = {};
-  const dg::Grid::Support* fixed_ptr[kMaxSlots] = {};  // &fixed_sup[i]: slot nvaried + i
+  dg::Grid::Support fixed_sup[kMaxSlots] = {};  // slot nvaried + i
   std::string create_error;
   dg::DiagramSet set;
   FlankGrids drive, coast;
@@ -117,7 +116,7 @@ class Locator {
       p.grid->locate(p.axis, xin[p.input], sup_[p.slot], p.phi ? phi_level_ : level_);
       of_slot_[p.slot] = &sup_[p.slot];
     }
-    for (int i = 0; i < nf; ++i) of_slot_[nv + i] = inst.fixed_ptr[i];
+    for (int i = 0; i < nf; ++i) of_slot_[nv + i] = &inst.fixed_sup[i];
   }
   /// Locates the slots over the approach and, with `rate`, over its rate.
   void locate_approach(const double* xin, bool rate) noexcept {
@@ -310,7 +309,6 @@ int32_t create(const char* path, const bvs_options* options, bvs_instance* inst)
     if (s >= inst->nvaried) {
       const int i = s - inst->nvaried;
       p.grid->locate(p.axis, p.grid->front(p.axis), inst->fixed_sup[i], 2);
-      inst->fixed_ptr[i] = &inst->fixed_sup[i];
     } else if (p.input != kInDelta && p.input != kInRate) {
       inst->first[inst->nfirst++] = p;
     }

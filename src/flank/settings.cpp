@@ -328,10 +328,7 @@ DerivedSet derive_settings(const GearSet& g, const Blank& b) {
       depth_gear += more_gear;
       c.H += more_gear + more_pinion;
     }
-    if (g.pinion.synthesis) {
-      if (g.pinion.cutter) d.pinion_cutter = *g.pinion.cutter;  // used at the imitating cradle's place
-      synthesize_pinion(g, b, d);
-    }
+    if (g.pinion.synthesis) synthesize_pinion(g, b, d);  // refuses an imitating pinion (synthesis.cpp)
     return d;
   }
   if (g.gear.machine && needs_mate_check(c.machine) && !g.pinion.machine)

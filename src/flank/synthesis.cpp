@@ -54,33 +54,20 @@ constexpr double kPatch = 0.25;
 
 const char* side_name(FlankSide s) { return s == FlankSide::drive ? "drive" : "coast"; }
 
-/// The mean point (u = 0, v = 0) of a flank grid, its normal and the unit profile (x) and face (y,
-/// toward the heel) directions of its tangent plane.
+/// The mean point (u = 0, v = 0) of a flank, its normal and the unit profile (x) and face (y, toward the
+/// heel) directions of its tangent plane, from the flank's continuous surface (normal out of the material).
 struct MeanFrame {
   V3 M, n, ex, ey;
 };
 
-MeanFrame mean_frame(const FlankGrid& P) {
-  std::vector<double> c[3];
-  for (auto& ci : c) ci.resize(P.points.size());
-  for (std::size_t k = 0; k < P.points.size(); ++k)
-    for (int i = 0; i < 3; ++i) c[i][k] = P.points[k](i);
+MeanFrame mean_frame(const FlankSurface& S) {
+  const auto m0 = S.at(0.0, 0.0);
   MeanFrame f;
-  V3 du, dv;
-  for (int i = 0; i < 3; ++i) {
-    const auto e = GridSpline(P.u, P.v, c[i]).at(0.0, 0.0);
-    f.M(i) = e.value, du(i) = e.du, dv(i) = e.dv;
-  }
-  f.n = du.cross(dv).normalized();
-  // orient the normal like the grid's (out of the material) at the node nearest the mean point
-  std::size_t kn = 0;
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < P.points.size(); ++k)
-    if (const double d = (P.points[k] - f.M).squaredNorm(); d < best) best = d, kn = k;
-  if (f.n.dot(P.normals[kn]) < 0.0) f.n = -f.n;
-  f.ex = (du - du.dot(f.n) * f.n).normalized();
+  f.M = m0.point;
+  f.n = m0.normal;
+  f.ex = (m0.du - m0.du.dot(f.n) * f.n).normalized();
   f.ey = f.n.cross(f.ex);
-  if (f.ey.dot(dv) < 0.0) f.ey = -f.ey;
+  if (f.ey.dot(m0.dv) < 0.0) f.ey = -f.ey;
   return f;
 }
 
@@ -149,9 +136,9 @@ LineFrame line_frame(const FlankGrid& P, const MeanFrame& f, const EaseOff& e, c
 /// onto the gear flank (both as bicubic FlankSurfaces); the second difference of the gap is the
 /// separation's curvature, E's part A_mm is taken off. What remains is the conjugate surfaces' relative
 /// normal curvature across their lines, which keeps the contact near its line (header comment).
-double cross_curvature(const Blank& b, const FlankGrid& P, const FlankGrid& G, const MeanFrame& f, const LineFrame& lf,
+double cross_curvature(const Blank& b, const FlankSurface& Sp, const FlankGrid& G, const MeanFrame& f, const LineFrame& lf,
                        const LocalFit& e, double gear_phase, const std::string& what) {
-  const FlankSurface Sp(P), Sg(G);
+  const FlankSurface Sg(G);
   const Eigen::Isometry3d Tp = blank_in_assembly(b, MemberId::pinion);
   const double k = static_cast<double>(b.pinion.teeth) / b.gear.teeth;
   const V3 dm = lf.em.x() * f.ex + lf.em.y() * f.ey;
@@ -317,10 +304,11 @@ MemberFlanks placed_member(const Blank& b, MemberId m, const Cutter& k, const Ma
 BearingContact bearing_contact(const Blank& b, const FlankGrid& pinion_flank, const FlankGrid& gear_flank, const EaseOff& e,
                                double deformation) {
   const std::string what = std::string("bearing contact, ") + side_name(e.side) + " side";
-  const MeanFrame f = mean_frame(pinion_flank);
+  const FlankSurface Sp(pinion_flank);
+  const MeanFrame f = mean_frame(Sp);
   LineFrame lf = line_frame(pinion_flank, f, e, what);
   const LocalFit fit = fit_local(pinion_flank, f, e.value, what);
-  lf.kappa = cross_curvature(b, pinion_flank, gear_flank, f, lf, fit, e.gear_phase, what);
+  lf.kappa = cross_curvature(b, Sp, gear_flank, f, lf, fit, e.gear_phase, what);
   return contact_of(b, lf, fit, deformation);
 }
 
@@ -355,9 +343,10 @@ void synthesize_pinion(const GearSet& g, const Blank& b, DerivedSet& d) {
     const std::string key = std::string("pinion.synthesis.") + side_name(side);
     const EaseOff e0 = ease_off(b, mate, gear, side);
     const FlankGrid& P0 = mate.flank(side);
-    const MeanFrame f = mean_frame(P0);
+    const FlankSurface S0(P0);
+    const MeanFrame f = mean_frame(S0);
     LineFrame lf = line_frame(P0, f, e0, key);
-    lf.kappa = cross_curvature(b, P0, gear.flank(side), f, lf, fit_local(P0, f, e0.value, key), e0.gear_phase, key);
+    lf.kappa = cross_curvature(b, S0, gear.flank(side), f, lf, fit_local(P0, f, e0.value, key), e0.gear_phase, key);
     const Eigen::Matrix2d H = target_hessian(b, lf, *t, ls.deformation, key);
 
     // residuals in micrometres of ease-off 5 mm from M: thickness, slopes, Hessian
