@@ -428,7 +428,7 @@ struct PenetrationResult {
 /// Simulates the cutting of one flank by the penetration of `blade` through the blank along dexels
 /// through the nodes of `reference` (a grid of the flank that `blade` cuts, e.g. from generate_flank).
 /// Face milling: the spinning cutter is a surface of revolution at each roll position; face hobbing:
-/// each roll position is one pass of the blade (at azimuth 0 of the cutter frame; the cutter rotation
+/// each roll position is one pass of the blade (at its azimuth Blade::phase in the cutter frame; the cutter rotation
 /// is solved per dexel point, coupled to the work indexing by Machine::work_rotation).
 /// The grid's `phase` (a turn after generation) is undone first. A grid with modifications applied
 /// sees them as a positive cut (the simulation cuts the unmodified flank): compare with an unmodified
@@ -445,7 +445,8 @@ PenetrationResult simulate_penetration(const Machine& machine, const BladeProfil
 /// meshing. Face milling: the cutter is a surface of revolution and its normal is the blade-profile
 /// normal turned by the pose. Face hobbing: the blade (its edge in the cutter's axial plane) traces
 /// an extended epicycloid; the generating surface at fixed dq is r(s, theta) and its normal
-/// r_s x r_theta, oriented like the blade normal (out of the work material).
+/// r_s x r_theta, oriented like the blade normal (out of the work material); the blade's edge lies in the
+/// axial plane of the cutter frame at the azimuth Blade::phase.
 class GeneratingSurface {
  public:
   GeneratingSurface(const Machine& machine, MemberId member, FlankSide side);
@@ -466,6 +467,7 @@ class GeneratingSurface {
   BladeProfile blade_;
   double sigma_ = 1.0;
   bool hobbing_ = false;
+  double cos_phase_ = 1.0, sin_phase_ = 0.0;  // the blade's azimuth in the head (face hobbing)
 };
 
 /// Pose of a member's blank frame in the gear's blank frame in the nominal assembly (V = H = G = α = 0)
@@ -483,7 +485,8 @@ struct DerivedSet {
   Cutter gear_cutter, pinion_cutter;
   MachineSettings gear_machine, pinion_machine;
   /// the coast flank's settings (flanks cut separately): the mate turned by its half of the backlash
-  /// (turn_in_the_backlash in settings.cpp, absent without backlash) or synthesized
+  /// (turn_in_the_backlash in settings.cpp; absent without backlash, and for face hobbing, whose completing cut
+  /// carries the backlash in the blades' phases) or synthesized
   std::optional<MachineSettings> pinion_coast_machine;
   double generating_tilt = 0.0;  ///< tau: the cradle axis against the normal of the pitch plane, rad
 };

@@ -45,6 +45,11 @@ struct Blade {
   double toprem_depth = 0.0;    ///< m, from the tip
   double flankrem_angle = 0.0;  ///< rad, Flankrem (tip relief near the top land); 0 = none
   double flankrem_height = 0.0; ///< m, from the tip
+  /// rad, face hobbing only: the blade's azimuth in the head (about the cutter axis, in the head's sense
+  /// of rotation) against the group's reference azimuth. With the work indexing z0/z it turns the flank this
+  /// blade cuts about the work axis by (z0/z) phase (a completing cut sets the tooth thickness with it); it
+  /// does not change a face-milled flank (the spinning head is a surface of revolution), so 0 there.
+  double phase = 0.0;
 };
 
 struct Cutter {

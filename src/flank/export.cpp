@@ -237,7 +237,8 @@ void member_h5(const h5::File& f, const MemberFlanks& m) {
     const std::pair<const char*, double> v[] = {{"blade_angle", b->blade_angle},       {"point_radius", b->point_radius},
                                                 {"edge_radius", b->edge_radius},       {"curvature_radius", b->curvature_radius},
                                                 {"toprem_angle", b->toprem_angle},     {"toprem_depth", b->toprem_depth},
-                                                {"flankrem_angle", b->flankrem_angle}, {"flankrem_height", b->flankrem_height}};
+                                                {"flankrem_angle", b->flankrem_angle}, {"flankrem_height", b->flankrem_height},
+                                                {"phase", b->phase}};
     for (const auto& [k, x] : v) h5::write_attr(f, g, p + k, x);
   }
   // the settings of both flanks, or (a pinion cut flank by flank) the drive flank's as machine_* and the

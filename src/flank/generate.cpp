@@ -49,15 +49,19 @@ GeneratingSurface::GeneratingSurface(const Machine& machine, MemberId member, Fl
       blade_(cut_by_outside_blade(member, side) ? machine.cutter().outside : machine.cutter().inside,
              cut_by_outside_blade(member, side)),
       sigma_(cut_by_outside_blade(member, side) ? 1.0 : -1.0),
-      hobbing_(machine.indexing_ratio() != 0.0) {}
+      hobbing_(machine.indexing_ratio() != 0.0) {
+  if (hobbing_) cos_phase_ = std::cos(blade_.blade().phase), sin_phase_ = std::sin(blade_.blade().phase);
+}
 
 GeneratingSurface::Eval GeneratingSurface::at(double s, double theta, double dq) const {
   Eval e;
   e.profile = blade_.at(s);
   const ProfilePoint& p = e.profile;
-  const V3 rt(p.rho, 0.0, p.z), nt(p.n_rho, 0.0, p.n_z);
+  // the blade's plane at its azimuth in the head (Blade::phase, face hobbing; 0 otherwise)
+  const double c = cos_phase_, sn = sin_phase_;
+  const V3 rt(c * p.rho, sn * p.rho, p.z), nt(c * p.n_rho, sn * p.n_rho, p.n_z);
   // unit tangent d(rho, z)/ds: the normal turned toward increasing s (blade.cpp: t = sigma (-n_z, n_rho))
-  const V3 tt(-sigma_ * p.n_z, 0.0, sigma_ * p.n_rho);
+  const V3 tt(-sigma_ * c * p.n_z, -sigma_ * sn * p.n_z, sigma_ * p.n_rho);
   const Eigen::Isometry3d T = machine_.cutter_in_blank(dq, theta);
   const Eigen::Matrix3d R = T.linear();
   e.point = T * rt;
@@ -75,7 +79,7 @@ GeneratingSurface::Eval GeneratingSurface::at(double s, double theta, double dq)
     e.normal = n.dot(nb) < 0.0 ? -n : n;
   } else {
     // the cutter spins about its own axis: d/dtheta = R (e_z x r_t)
-    e.d_theta = R * V3(0.0, p.rho, 0.0);
+    e.d_theta = R * V3(-sn * p.rho, c * p.rho, 0.0);
     e.normal = nb;
   }
   e.meshing = e.normal.dot(e.d_roll);

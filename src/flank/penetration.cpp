@@ -22,7 +22,7 @@
 //
 // Tool positions. Face milling: the cutter spins fast against the feed, so at each cradle roll dq_k
 // it is a surface of revolution; theta does not matter. Face hobbing: each dq_k is one pass of the
-// blade (at azimuth 0 of the cutter frame; all blade groups alike) through the slot of tooth 1; the
+// blade (at its azimuth Blade::phase in the cutter frame; all blade groups alike) through the slot of tooth 1; the
 // cutter rotation theta at which the blade plane sweeps a dexel point is solved per point (Newton on
 // the azimuth, with the work indexing coupled by the machine), so a pass is a continuous sweep and the
 // passes leave the facets of discrete cuts. The continuous-roll envelope per node (the limit of an
@@ -270,7 +270,8 @@ class Simulator {
   Simulator(const Machine& m, const BladeProfile& blade, const FlankGrid& grid, const PenetrationOptions& opt)
       : m_(m), boundary_(blade, m.cutter()), grid_(grid), opt_(opt),
         hobbing_(m.cutter().process == CuttingProcess::face_hobbing),
-        group_angle_(2.0 * std::numbers::pi / std::max(1, m.cutter().blade_groups)) {}
+        group_angle_(2.0 * std::numbers::pi / std::max(1, m.cutter().blade_groups)),
+        phase_(hobbing_ ? blade.blade().phase : 0.0) {}
 
   long long evals = 0;  ///< evaluations of the distance along dexels
   long long cuts = 0;   ///< dexel-tool intersections searched
@@ -307,7 +308,7 @@ class Simulator {
     return {e, root};
   }
 
-  /// Face hobbing: the blade plane (azimuth 0 modulo the group angle) through the point x, at the
+  /// Face hobbing: the blade plane (azimuth Blade::phase modulo the group angle) through the point x, at the
   /// cutter rotation theta (solved); the signed distance there and its derivative along the dexel.
   Sample hob_sample(const Eigen::Vector3d& x, const Eigen::Vector3d& n, double dq, Hint& s, double& theta) {
     Eigen::Vector3d P, dP;
@@ -321,7 +322,7 @@ class Simulator {
       dP = -Rt * (D.leftCols<3>() * P + D.col(3));
       const double r2 = P.x() * P.x() + P.y() * P.y();
       alpha_theta = (P.x() * dP.y() - P.y() * dP.x()) / r2;
-      const double aw = std::remainder(std::atan2(P.y(), P.x()), group_angle_);
+      const double aw = std::remainder(std::atan2(P.y(), P.x()) - phase_, group_angle_);
       if (std::abs(aw) < 1e-14) break;
       double step = -aw / alpha_theta;
       step = std::clamp(step, -0.5 * group_angle_, 0.5 * group_angle_);
@@ -370,6 +371,7 @@ class Simulator {
   const PenetrationOptions& opt_;
   bool hobbing_;
   double group_angle_;
+  double phase_;  // the blade's azimuth in the head (Blade::phase)
 };
 
 struct RunResult {

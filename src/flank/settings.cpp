@@ -245,33 +245,50 @@ AtMean flank_at_mean(const Blank& b, MemberId m, FlankSide side, const MachineSe
   return {std::atan2(e.point.y(), e.point.x()), V3::UnitZ().cross(e.point.normalized()).dot(e.normal)};
 }
 
-/// The mate pinion's two flanks, each on its own machine, turned about the pinion axis toward each other by
-/// half the blank's mean normal backlash jmn: the exact mate fills the gear's slot (its thickness pi mmn -
-/// smn2, jmn more than the blank's smn1). A turn keeps each flank conjugate to its gear flank (the ease-off
-/// stays zero). It is made by the cradle angle: for a machine without higher-order motions, q0 + dq shifts
-/// the roll and turns the work by -Ra dq, the same surface turned about the work axis (for face hobbing the
-/// same as the phase of the inside against the outside blades in the head). The turn per radian of cradle
-/// angle is measured by trial generations; each flank moves against its normal (into the tooth) by
-/// jmn / (2 rm cos(betam)) of transverse angle at the mean point, jmn/2 in the normal section.
-void turn_in_the_backlash(const Blank& b, const Cutter& k, const MachineSettings& mate, DerivedSet& d) {
+/// The mate pinion's two flanks turned about the pinion axis toward each other by half the blank's mean normal
+/// backlash jmn each: the exact mate fills the gear's slot (its thickness pi mmn - smn2, jmn more than the
+/// blank's smn1). A turn keeps each flank conjugate to its gear flank (the ease-off stays zero); each flank moves
+/// against its normal (into the tooth) by jmn / (2 rm cos(betam)) of transverse angle at the mean point, jmn/2
+/// in the normal section.
+///  * Face milling: each flank on its own machine, turned by the cradle angle: for a machine without
+///    higher-order motions q0 + dq shifts the roll and turns the work by -Ra dq, the same surface turned about
+///    the work axis. The turn per radian of cradle angle is measured by trial generations.
+///  * Face hobbing: one machine for both flanks (a completing cut), each blade's phase in the head
+///    (Blade::phase) turning its flank by -(z0/z1) phase (Generate.BladePhaseTurnsTheFaceHobbedFlankAboutTheWorkAxis).
+/// Which way is into the tooth is read from the flank's normal at the mean circle of a trial generation.
+void turn_in_the_backlash(const Blank& b, const MachineSettings& mate, DerivedSet& d) {
   d.pinion_machine = mate;
   d.pinion_coast_machine.reset();
   const double jmn = b.mean_normal_backlash;
   if (!(jmn > 0.0)) return;
   const MemberBlank& mb = b.pinion;
   const double turn = 0.5 * jmn / (0.5 * mb.mean_pitch_diameter * std::cos(mb.mean_spiral_angle));
+  const Cutter& k = d.pinion_cutter;
+  const bool hobbing = k.process == CuttingProcess::face_hobbing;
   const double h = 1e-3;
   MachineSettings out[2] = {mate, mate};
+  Cutter phased = k;
   for (int i = 0; i < 2; ++i) {
     const FlankSide side = i == 0 ? FlankSide::drive : FlankSide::coast;
+    const AtMean a0 = flank_at_mean(b, MemberId::pinion, side, mate, k);
+    if (a0.normal_turn == 0.0) throw NumericalError("derived settings: the mate pinion's flank has no circumferential normal");
+    const double into = a0.normal_turn > 0.0 ? -turn : turn;
+    if (hobbing) {
+      (cut_by_outside_blade(MemberId::pinion, side) ? phased.outside : phased.inside).phase -=
+          into * mb.teeth / static_cast<double>(k.blade_groups);
+      continue;
+    }
     MachineSettings shifted = mate;
     shifted.cradle_angle += h;
-    const AtMean a0 = flank_at_mean(b, MemberId::pinion, side, mate, k);
     const AtMean a1 = flank_at_mean(b, MemberId::pinion, side, shifted, k);
     const double rate = std::remainder(a1.angle - a0.angle, 2.0 * std::numbers::pi) / h;
-    if (!(std::abs(rate) > 0.0) || a0.normal_turn == 0.0)
+    if (!(std::abs(rate) > 0.0))
       throw NumericalError("derived settings: the mate pinion's flank does not turn with the cradle angle");
-    out[i].cradle_angle += (a0.normal_turn > 0.0 ? -turn : turn) / rate;
+    out[i].cradle_angle += into / rate;
+  }
+  if (hobbing) {
+    d.pinion_cutter = phased;
+    return;
   }
   d.pinion_machine = out[0];
   d.pinion_coast_machine = out[1];
@@ -467,7 +484,7 @@ DerivedSet derive_settings(const GearSet& g, const Blank& b) {
       depth_gear += more_gear;
       c.H += more_gear + more_pinion;
     }
-    turn_in_the_backlash(b, d.pinion_cutter, d.pinion_machine, d);
+    turn_in_the_backlash(b, d.pinion_machine, d);
     if (g.pinion.synthesis) {
       // The synthesis changes each flank's tool and settings, whose tips may then miss the pinion's root
       // cone (by 8 um on the bundled hypoid set): the mate's tip plane is made deeper by what a trial
@@ -493,7 +510,7 @@ DerivedSet derive_settings(const GearSet& g, const Blank& b) {
         c.H += 1.05 * ep + 1e-6;
         d.pinion_cutter = mate_pinion_cutter(d.gear_cutter, c.H);
         const MachineSettings pm = imitating_pinion_machine(b, c, d.gear_cutter, !gear_left);
-        turn_in_the_backlash(b, d.pinion_cutter, gear_left ? pm : mirrored(pm), d);
+        turn_in_the_backlash(b, gear_left ? pm : mirrored(pm), d);
       }
     }
     return d;
@@ -506,7 +523,7 @@ DerivedSet derive_settings(const GearSet& g, const Blank& b) {
   const MachineSettings pm = mate_pinion_machine(b, c, !gear_left);
   if (g.pinion.synthesis && g.pinion.cutter) d.pinion_cutter = *g.pinion.cutter;  // used at the mate's place
   // the mate of a left-hand gear is a right-hand pinion
-  turn_in_the_backlash(b, d.pinion_cutter, gear_left ? pm : mirrored(pm), d);
+  turn_in_the_backlash(b, gear_left ? pm : mirrored(pm), d);
   if (g.pinion.synthesis) {
     synthesize_pinion(g, b, d);
     reach_the_root(b, d);
@@ -531,6 +548,13 @@ MemberSettings settings_for(const GearSet& g, const Blank& b, MemberId m, const 
                                            : !g.pinion.machine && g.pinion.synthesis.has_value();
   if (mem.cutter && !changed) s.cutter = *mem.cutter;
   else s.cutter = m == MemberId::pinion ? d->pinion_cutter : d->gear_cutter;
+  if (m == MemberId::pinion && mem.cutter && !changed && !mem.machine && s.cutter.process == CuttingProcess::face_hobbing &&
+      d->pinion_cutter.process == CuttingProcess::face_hobbing) {
+    // the derived machine's backlash lies in the mate's blade phases (turn_in_the_backlash): the given blades
+    // get the same turns (the mate's blades are the gear's, swapped)
+    s.cutter.inside.phase += d->pinion_cutter.inside.phase - d->gear_cutter.outside.phase;
+    s.cutter.outside.phase += d->pinion_cutter.outside.phase - d->gear_cutter.inside.phase;
+  }
   // The derived machine places the generating gear; it does not depend on the blades of the member's
   // own cutter (a given pinion cutter is used at the mate's place: an approximate mate).
   if (mem.machine) {

@@ -24,6 +24,7 @@ std::vector<Field> blade_fields() {
       quantity("toprem_depth", u::length, "mm", 0, 50, "Depth of the Toprem section, from the tip.").with_default("\"0 mm\""),
       quantity("flankrem_angle", u::angle, "deg", 0, 30, "Flankrem angle: above flankrem_height the blade is turned toward the work by this angle (relief near the tip of the work tooth); 0 for none.").with_default("\"0 deg\""),
       quantity("flankrem_height", u::length, "mm", 0, 50, "Height of the Flankrem section, from the tip.").with_default("\"0 mm\""),
+      quantity("phase", u::angle, "deg", -180, 180, "Face hobbing: the blade's angular position in the head against the blade group's reference, in the head's sense of rotation; it turns the flank the blade cuts about the work axis by (z0/z) phase, which sets the tooth thickness of a completing cut. 0 for face milling.").with_default("\"0 deg\""),
   };
 }
 
@@ -209,6 +210,7 @@ Blade blade_from(const Record& r) {
   b.toprem_depth = r.number("toprem_depth");
   b.flankrem_angle = r.number("flankrem_angle");
   b.flankrem_height = r.number("flankrem_height");
+  b.phase = r.number("phase");
   return b;
 }
 
@@ -254,6 +256,10 @@ Member member_from(const Record& r, bool pinion) {
     k.outside = blade_from(*c->table("outside"));
     if (k.process == CuttingProcess::face_milling && k.blade_groups != 1)
       c->fail("blade_groups", "a face-milling head has no blade groups to index", "1 for face-milling");
+    for (const char* blade : {"inside", "outside"})
+      if (k.process == CuttingProcess::face_milling && (blade[0] == 'i' ? k.inside : k.outside).phase != 0.0)
+        c->table(blade)->fail("phase", "a face-milling head spins fast: its blades' positions in the head do not shape the flank",
+                              "0 deg for face-milling (phase is a face-hobbing setting)");
     if (k.process == CuttingProcess::face_milling && !(k.outside.point_radius > k.inside.point_radius))
       c->table("outside")->fail("point_radius", "the outside blade point radius must exceed the inside one (positive point width)",
                                 "> " + units::format_number(k.inside.point_radius * 1e3) + " mm");

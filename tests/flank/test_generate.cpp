@@ -178,6 +178,44 @@ TEST(Generate, FormateMemberIsTheCutterCone) {
   }
 }
 
+// Face hobbing: a blade at azimuth p in the head (Blade::phase) reaches each position p / omega earlier;
+// the work, indexing against the cutter by z0/z (phi = Ra dq - (z0/z) theta), is then (z0/z) p less far
+// turned, so the flank the blade cuts is the flank of the blade at azimuth 0 turned about the work axis by
+// -(z0/z) p (the kinematics of flank.hpp, worked by hand). Checked on both flanks of the derived gear and
+// pinion of a face-hobbed spiral bevel set: the grids lie on the same axial-section nodes, so node by node.
+TEST(Generate, BladePhaseTurnsTheFaceHobbedFlankAboutTheWorkAxis) {
+  GearSet g = derived_set();
+  g.gear.cutter = load_gear_set(std::string(BEVELSIM_SOURCE_DIR) + "/data/examples/spiral_bevel.toml").gear.cutter;
+  g.gear.cutter->process = CuttingProcess::face_hobbing;
+  g.gear.cutter->blade_groups = 5;
+  const Blank b = compute_blank(g);
+  const DerivedSet d = derive_settings(g, b);
+  FlankOptions o;
+  o.profile_points = 9;
+  o.face_points = 13;
+  for (MemberId m : {MemberId::gear, MemberId::pinion})
+    for (FlankSide side : {FlankSide::drive, FlankSide::coast}) {
+      const MachineSettings ms = m == MemberId::gear        ? d.gear_machine
+                                 : side == FlankSide::coast ? d.pinion_coast_machine.value_or(d.pinion_machine)
+                                                            : d.pinion_machine;
+      Cutter k = m == MemberId::gear ? d.gear_cutter : d.pinion_cutter;
+      const int z = b.member(m).teeth;
+      const FlankGrid g0 = generate_flank(b, m, side, Machine(ms, k, z), o);
+      const double p = 0.04;
+      (cut_by_outside_blade(m, side) ? k.outside : k.inside).phase += p;
+      const FlankGrid g1 = generate_flank(b, m, side, Machine(ms, k, z), o);
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(-5.0 / z * p, V3::UnitZ()).toRotationMatrix();
+      ASSERT_EQ(g0.points.size(), g1.points.size());
+      double worst = 0.0, normal = 0.0;
+      for (std::size_t q = 0; q < g0.points.size(); ++q) {
+        worst = std::max(worst, (g1.points[q] - R * g0.points[q]).norm());
+        normal = std::max(normal, (g1.normals[q] - R * g0.normals[q]).norm());
+      }
+      EXPECT_LT(worst, 1e-9) << name(m) << (side == FlankSide::drive ? " drive" : " coast");
+      EXPECT_LT(normal, 1e-9) << name(m) << (side == FlankSide::drive ? " drive" : " coast");
+    }
+}
+
 TEST(Generate, MeanSpiralAndPressureAnglesOfTheDerivedGear) {
   // ISO 23509: at the mean point (pitch cone, mean cone distance) the tooth trace makes the mean
   // spiral angle with the pitch-cone generator and the flank normal the normal pressure angle with the
@@ -528,11 +566,22 @@ TEST(Generate, DerivedMembersHaveTheBlanksMeanNormalThickness) {
     const V3 p = S.at(u, v).point;
     return std::atan2(p.y(), p.x());
   };
+  // the bundled sets face milled, generated and Formate, and face hobbed with the spiral bevel set's gear
+  // cutter (the pinion's backlash then in its blades' phases, one machine: the sum checks it)
   for (const char* file : {"spiral_bevel.toml", "hypoid_axle.toml"})
-    for (MachiningMethod method : {MachiningMethod::generated, MachiningMethod::formate}) {
+    for (int variant = 0; variant < 3; ++variant) {
+      const MachiningMethod method = variant == 1 ? MachiningMethod::formate : MachiningMethod::generated;
       GearSet g = test::derived_example(file);
       g.gear.machining = method;
+      if (variant == 2) {
+        g.gear.cutter = load_gear_set(std::string(BEVELSIM_SOURCE_DIR) + "/data/examples/spiral_bevel.toml").gear.cutter;
+        g.gear.cutter->process = CuttingProcess::face_hobbing;
+        g.gear.cutter->blade_groups = 5;
+      }
       const GearSetFlanks f = generate_flanks(g, o);
+      if (variant == 2) {
+        EXPECT_FALSE(f.pinion.coast_machine.has_value()) << "a face-hobbed pinion is cut completing";
+      }
       double sum = 0.0;
       for (MemberId m : {MemberId::pinion, MemberId::gear}) {
         const MemberBlank& mb = f.blank.member(m);
@@ -541,9 +590,13 @@ TEST(Generate, DerivedMembersHaveTheBlanksMeanNormalThickness) {
         const double smn = smt * std::cos(mb.mean_spiral_angle);
         sum += smn;
         std::printf("%s, %s gear, %s: smn %.4f mm (blank %.4f mm)\n", file,
-                    method == MachiningMethod::formate ? "Formate" : "generated", name(m), smn * 1e3,
+                    variant == 1 ? "Formate" : variant == 0 ? "generated" : "face-hobbed generated", name(m), smn * 1e3,
                     mb.mean_normal_thickness * 1e3);
-        EXPECT_NEAR(smn, mb.mean_normal_thickness, 3e-6) << file << " " << name(m);
+        // the face-hobbed gear's thickness is the given cutter's (its point radii were made for face milling:
+        // 354 um (spiral bevel) and -107 um (hypoid) off the blank's smn2), the pinion's the rest less jmn
+        if (variant != 2) {
+          EXPECT_NEAR(smn, mb.mean_normal_thickness, 3e-6) << file << " " << name(m);
+        }
       }
       EXPECT_NEAR(sum, std::numbers::pi * f.blank.mean_normal_module - f.blank.mean_normal_backlash, 4e-6) << file;
     }

@@ -242,10 +242,14 @@ TEST(Penetration, AutomaticFeedKeepsTheScallopsBelowTheResolution) {
 // the blade line c(h) sweeps (forward kinematics; its normal X_h x X_theta): nodes offset by d along
 // that normal see the cut at -d.
 TEST(Penetration, FaceHobbingCutIsTheSweptBladeSurface) {
-  const Blade bi = straight_blade(20.0, 0.0600, 0.0008), bo = straight_blade(20.0, 0.0630, 0.0008);
-  const Machine machine(settings(MachiningMethod::formate, 0.0),
-                        cutter_with(bi, bo, CuttingProcess::face_hobbing, 5), 41);
+  for (double p : {0.0, 0.3})
   for (bool outside : {true, false}) {
+    // a blade at azimuth p in the head (Blade::phase) sweeps X = T(0, theta) Rz(p) c(h)
+    Blade bi = straight_blade(20.0, 0.0600, 0.0008), bo = straight_blade(20.0, 0.0630, 0.0008);
+    (outside ? bo : bi).phase = p;
+    const Machine machine(settings(MachiningMethod::formate, 0.0),
+                          cutter_with(bi, bo, CuttingProcess::face_hobbing, 5), 41);
+    const Eigen::Matrix3d Rp = Eigen::AngleAxisd(p, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     const Blade& b = outside ? bo : bi;
     const double sigma = outside ? 1.0 : -1.0;
     const BladeProfile profile(b, outside);
@@ -259,11 +263,11 @@ TEST(Penetration, FaceHobbingCutIsTheSweptBladeSurface) {
         const AxialPoint q = line_point(b, sigma, h);
         const Eigen::Isometry3d T = machine.cutter_in_blank(0.0, theta);
         const Eigen::Matrix<double, 3, 4> D = machine.d_cutter_in_blank_d_theta(0.0, theta);
-        const Eigen::Vector3d c(q.rho, 0.0, q.z);
-        const Eigen::Vector3d Xh = T.linear() * Eigen::Vector3d(sigma * std::tan(b.blade_angle), 0.0, -1.0);
+        const Eigen::Vector3d c = Rp * Eigen::Vector3d(q.rho, 0.0, q.z);
+        const Eigen::Vector3d Xh = T.linear() * Rp * Eigen::Vector3d(sigma * std::tan(b.blade_angle), 0.0, -1.0);
         const Eigen::Vector3d Xt = D.leftCols<3>() * c + D.col(3);
         Eigen::Vector3d n = Xh.cross(Xt).normalized();
-        if (n.dot(T.linear() * Eigen::Vector3d(q.n_rho, 0.0, q.n_z)) < 0.0) n = -n;
+        if (n.dot(T.linear() * Rp * Eigen::Vector3d(q.n_rho, 0.0, q.n_z)) < 0.0) n = -n;
         offset[k] = 20e-6 * std::cos(1.3 * i - 0.7 * j);
         g.normals[k] = n;
         g.points[k] = T * c + offset[k] * n;
@@ -273,7 +277,7 @@ TEST(Penetration, FaceHobbingCutIsTheSweptBladeSurface) {
     const PenetrationResult r = simulate_penetration(machine, profile, g, opt);
     for (std::size_t k = 0; k < g.points.size(); ++k) {
       ASSERT_EQ(r.status[k], DexelStatus::cut) << k;
-      EXPECT_NEAR(r.cut[k], -offset[k], 1e-9) << "outside " << outside << " node " << k;
+      EXPECT_NEAR(r.cut[k], -offset[k], 1e-9) << "outside " << outside << " phase " << p << " node " << k;
     }
   }
 }

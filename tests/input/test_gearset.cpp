@@ -94,6 +94,14 @@ TEST(GearSet, CrossFieldChecks) {
   fails("[gear]\nteeth = 40\nface_width = \"30 mm\"\nmaterial = \"steel\"\n[gear.cutter]\nprocess = \"face-milling\"\nnominal_radius = \"76 mm\"\n"
         "inside = { blade_angle = \"20 deg\", point_radius = \"77 mm\" }\noutside = { blade_angle = \"20 deg\", point_radius = \"75 mm\" }\n",
         "gear.cutter.outside.point_radius", "point width");
+  fails("[gear]\nteeth = 40\nface_width = \"30 mm\"\nmaterial = \"steel\"\n[gear.cutter]\nprocess = \"face-milling\"\nnominal_radius = \"76 mm\"\n"
+        "inside = { blade_angle = \"20 deg\", point_radius = \"75 mm\", phase = \"2 deg\" }\noutside = { blade_angle = \"20 deg\", point_radius = \"77 mm\" }\n",
+        "gear.cutter.inside.phase", "face-hobbing setting");
+  const GearSet hob = load(base + "[gear]\nteeth = 40\nface_width = \"30 mm\"\nmaterial = \"steel\"\n[gear.cutter]\nprocess = \"face-hobbing\"\n"
+                           "blade_groups = 5\nnominal_radius = \"76 mm\"\ninside = { blade_angle = \"20 deg\", point_radius = \"75 mm\" }\n"
+                           "outside = { blade_angle = \"20 deg\", point_radius = \"77 mm\", phase = \"-3 deg\" }\n" + rest);
+  EXPECT_DOUBLE_EQ(hob.gear.cutter->outside.phase, -3.0 * pi / 180.0);
+  EXPECT_DOUBLE_EQ(hob.gear.cutter->inside.phase, 0.0);
   fails("[gear]\nteeth = 40\nface_width = \"120 mm\"\nmaterial = \"steel\"\n", "gear.face_width", "too large");
   fails("[gear]\nteeth = 40\nface_width = \"30 mm\"\nmaterial = \"steel\"\nmachining = \"formate\"\n[gear.machine]\n"
         "method = \"formate\"\nradial_setting = \"80 mm\"\nmachine_root_angle = \"60 deg\"\n",
