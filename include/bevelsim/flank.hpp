@@ -520,7 +520,10 @@ void place_tooth(MemberFlanks& f, const Blank& b);
 /// angle, ratio of roll, second-order modified roll) so that the pinion keeps its mean point and its
 /// ease-off has zero slope and the second-order form of the target there. d holds the mate's settings
 /// on entry and the synthesized ones on return (the drive flank's in pinion_machine, the coast flank's
-/// in pinion_coast_machine).
+/// in pinion_coast_machine). A face-hobbed pinion (a completing cut) is solved for both flanks together on one
+/// machine: the shared radial setting, machine root angle, tilt and swivel, ratio of roll and modified roll,
+/// per blade its point radius, blade angle and profile curvature, the coast blade's phase for the thickness
+/// (pinion_coast_machine absent on return; `start` not used).
 /// `start` (optional, in and out): per flank the nine synthesis parameters (changes against the mate's
 /// settings, synthesis.cpp apply_parameters) a previous call ended with; given, the local stage is skipped
 /// and the path stage starts from them (derive_settings repeats the synthesis after making a Formate gear's
@@ -530,14 +533,15 @@ struct SynthesisStart {
 };
 void synthesize_pinion(const GearSet& g, const Blank& b, DerivedSet& d, SynthesisStart* start = nullptr);
 
-/// The tool of an untilted machine (tilt 0: its axis along the cradle axis) made deeper by `depth` (m) with
-/// the blade lines kept, for the blades named: the work moved toward the cutter by `depth` along the cradle
-/// axis, the outside blade's point radius made smaller and the inside blade's larger by depth tan(alpha),
-/// so that the flanks stay and only the fillet and the slot bottom move. Throws NumericalError for a
-/// tilted machine.
+/// The tool made deeper by `depth` (m) along its axis with the blade lines kept, for the blades named: the tool
+/// moved toward the work by `depth` along its axis (untilted: the work along the cradle axis; tilted: the work
+/// along the cradle axis by depth cos(tilt), the cutter centre in the cradle plane by depth sin(tilt), the
+/// swivel and, face hobbing, the blades' phases taken back by the cradle angle's change), the outside blade's
+/// point radius made smaller and the inside blade's larger by depth tan(alpha), so that the flanks stay and
+/// only the fillet and the slot bottom move. Throws NumericalError for a tilt that moves with the roll.
 void deepen_tool(MachineSettings& m, Cutter& k, double depth, bool outside_blade, bool inside_blade);
-/// Each pinion flank of d (pinion_machine for the drive flank, pinion_coast_machine for the coast flank,
-/// untilted) whose slot bottom stays above the root cone beyond the clearance (FlankGrid::root_excess of a
+/// Each pinion flank of d (pinion_machine for the drive flank, pinion_coast_machine for the coast flank; both
+/// blades with one machine for both flanks) whose slot bottom stays above the root cone beyond the clearance (FlankGrid::root_excess of a
 /// 5 x 9 trial generation) gets its tool made deeper (deepen_tool, 1.05 times the excess, at most three
 /// times); derive_settings calls it after the synthesis of a generated gear's mate. Throws InputError naming
 /// pinion.synthesis.<side> where it cannot.

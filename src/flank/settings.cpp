@@ -367,21 +367,39 @@ MachineSettings imitating_pinion_machine(const Blank& b, const GearConfig& c, co
 
 }  // namespace
 
-/// The tool of an untilted machine (its axis along the cradle axis) made deeper by `depth` with its blade
-/// lines kept: the work moved toward the cutter along the cradle axis and the blade points (of the blades
-/// named) taken at the deeper tip plane (the outside blade's radius falls and the inside blade's grows
-/// toward the tip), so that the flanks stay and only the fillets and the slot bottom move: what H + depth
-/// does to the mate (mate_pinion_machine, mate_pinion_cutter). Checked by the Formate gear's thickness
-/// (Generate.DerivedMembersHaveTheBlanksMeanNormalThickness) and Settings.ShallowSynthesizedToolIsBroughtToTheRoot.
+/// The tool made deeper by `depth` along its own axis with its blade lines kept: the blade points (of the blades
+/// named) taken at the deeper tip plane (the outside blade's radius falls and the inside blade's grows toward
+/// the tip), the tool moved by `depth` along its axis k toward the work, so that the flanks stay and only the
+/// fillets and the slot bottom move: what H + depth does to the mate (mate_pinion_machine, mate_pinion_cutter).
+/// The axial part of the move is the work's along the cradle axis (sliding base, -depth k_z), the part in the
+/// cradle plane the cutter centre's (radial setting and cradle angle); the swivel takes the cradle angle's
+/// change back so that the axis keeps its direction, which turns the head about its axis by that change, taken
+/// back by the blades' phases (face hobbing). Checked by the Formate gear's thickness
+/// (Generate.DerivedMembersHaveTheBlanksMeanNormalThickness), Settings.ShallowSynthesizedToolIsBroughtToTheRoot
+/// and Settings.DeeperTiltedToolKeepsTheFlank.
 void deepen_tool(MachineSettings& m, Cutter& k, double depth, bool outside_blade, bool inside_blade) {
-  if (m.tilt != 0.0 || !m.tilt_motion.empty())
-    throw NumericalError("deepen_tool: a tilted cutter's axis is not the cradle axis (programming error)");
-  m.sliding_base -= depth;
+  if (!m.tilt_motion.empty())
+    throw NumericalError("deepen_tool: a tool whose tilt moves with the roll has no fixed axis (programming error)");
   if (outside_blade) k.outside.point_radius -= depth * std::tan(k.outside.blade_angle);
   if (inside_blade) k.inside.point_radius += depth * std::tan(k.inside.blade_angle);
+  if (m.tilt == 0.0) {
+    m.sliding_base -= depth;
+    return;
+  }
+  // the cutter axis in the machine frame at the centre of roll: Rz(q + j) Ry(i) e_z (flank.hpp)
+  const double a = m.cradle_angle + m.swivel;
+  m.sliding_base -= depth * std::cos(m.tilt);
+  const double cx = m.radial_setting * std::cos(m.cradle_angle) + depth * std::sin(m.tilt) * std::cos(a);
+  const double cy = m.radial_setting * std::sin(m.cradle_angle) + depth * std::sin(m.tilt) * std::sin(a);
+  const double dq = std::remainder(std::atan2(cy, cx) - m.cradle_angle, 2.0 * std::numbers::pi);
+  m.radial_setting = std::hypot(cx, cy);
+  m.cradle_angle += dq;
+  m.swivel -= dq;
+  if (k.process == CuttingProcess::face_hobbing) k.outside.phase -= dq, k.inside.phase -= dq;
 }
 
-/// The synthesized pinion flanks of a generated gear's mate, each on its own untilted machine, brought to
+/// The synthesized pinion flanks of a generated gear's mate, each on its own machine (face milling) or both on one
+/// (face hobbing), brought to
 /// the root cone: the synthesis keeps the flank at the mean point and along the mesh but does not
 /// constrain the slot bottom, so a changed tool may miss the root (solutions of an earlier Gauss-Newton
 /// variant did on the bundled examples, by 0.03-0.06 mm; the current solver's reach it on every target
@@ -392,6 +410,8 @@ void reach_the_root(const Blank& b, DerivedSet& d) {
   for (FlankSide side : {FlankSide::drive, FlankSide::coast}) {
     const std::string key = std::string("pinion.synthesis.") + (side == FlankSide::drive ? "drive" : "coast");
     MachineSettings& ms = side == FlankSide::coast && d.pinion_coast_machine ? *d.pinion_coast_machine : d.pinion_machine;
+    // one machine for both flanks (face hobbing): both blades go deeper with it, so that the other flank stays too
+    const bool shared = !d.pinion_coast_machine;
     const bool outside = cut_by_outside_blade(MemberId::pinion, side);
     for (int pass = 0;; ++pass) {
       double e = 0.0;
@@ -408,7 +428,7 @@ void reach_the_root(const Blank& b, DerivedSet& d) {
                          "the synthesized tool still misses the pinion's root cone by " + std::to_string(e * 1e3) +
                              " mm after being made deeper three times",
                          "a bearing contact nearer the conjugate one (a longer ellipse, a smaller te_amplitude)");
-      deepen_tool(ms, d.pinion_cutter, 1.05 * e + 1e-6, outside, !outside);
+      deepen_tool(ms, d.pinion_cutter, 1.05 * e + 1e-6, outside || shared, !outside || shared);
     }
   }
 }

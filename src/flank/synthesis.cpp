@@ -37,10 +37,13 @@
 //    synthesized alike; derive_settings deepens its tool afterwards where it misses the root cone.
 //  * `bearing_contact` reads the ellipse from the ease-off at M and the path and the TE from the traced
 //    contact (from the second-order form where the trace leaves a flank); tests check it against an
-//    independent contact analysis.//  * A completing cut (one cutter centre for both flanks) cannot give each flank its own lengthwise
-//    crowning without thinning the tooth, so each flank gets its own settings (the fixed-setting
+//    independent contact analysis.
+//  * A face-milled completing cut (one cutter centre for both flanks) cannot give each flank its own
+//    lengthwise crowning without thinning the tooth, so each flank gets its own settings (the fixed-setting
 //    method of pinion finishing): MemberFlanks::coast_machine. The cutter keeps two blades; each flank
 //    is cut by one of them, at its own settings.
+//  * Face hobbing cuts completing: both flanks on one machine, solved together (synthesize_hobbed_pinion and
+//    apply_hobbing_parameters below; docs/flanks.md says what was tried first).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -470,14 +473,14 @@ MemberFlanks placed_member(const Blank& b, MemberId m, const Cutter& k, const Ma
 /// InputError naming `key` where neither does). x and r are updated in place; stops after `iterations`, once
 /// every |r_i| <= done, or when a step no longer lowers |r|^2 by 1e-4 of it. Damping lambda diag(J^T J),
 /// from nearly Gauss-Newton (1e-6), divided by 10 after a step that lowers |r|^2 and multiplied by 4 after
-/// one that does not; steps capped at 10 scaled units. (Started at 1e-3, divided by 4 and multiplied by 8,
+/// one that does not; steps capped at `step_cap` scaled units (largest component). (Started at 1e-3, divided by 4 and multiplied by 8,
 /// the local stage crept toward the solution at 5-15 % a step on the bundled sets; bevelsim flanks on the
 /// synthesized examples took 7.5 s (spiral bevel) and 19.4 s (hypoid), now 5.1 s and 10.3 s, medians of
 /// 3. GN-like steps may find other local solutions, whose tools reach_the_root in settings.cpp brings to
 /// the root cone.)
 template <class Residual>
 void levenberg_marquardt(Residual&& residual, Eigen::VectorXd& x, Eigen::VectorXd& r, int iterations, double h, double done,
-                         const std::string& key, const std::string& failure) {
+                         double step_cap, const std::string& key, const std::string& failure) {
   const Eigen::Index n = x.size();
   double lambda = 1e-6;
   for (int it = 0; it < iterations && r.lpNorm<Eigen::Infinity>() > done; ++it) {
@@ -504,7 +507,7 @@ void levenberg_marquardt(Residual&& residual, Eigen::VectorXd& x, Eigen::VectorX
       Al.diagonal() += lambda * A.diagonal().cwiseMax(1e-12);
       Eigen::VectorXd dx = -Al.ldlt().solve(g);
       const double big = dx.lpNorm<Eigen::Infinity>();
-      if (big > 10.0) dx *= 10.0 / big;
+      if (big > step_cap) dx *= step_cap / big;
       Eigen::VectorXd rn;
       if (residual(x + dx, rn) && rn.squaredNorm() < r.squaredNorm()) {
         const bool small = r.squaredNorm() - rn.squaredNorm() < 1e-4 * r.squaredNorm();
@@ -519,81 +522,323 @@ void levenberg_marquardt(Residual&& residual, Eigen::VectorXd& x, Eigen::VectorX
   }
 }
 
-/// The path stage of the synthesis (header comment): from the local stage's six parameters
-/// x6, nine (apply_parameters) fitted by least squares to the traced contact. Residuals, each over its
-/// tolerance: the thickness (0.02 um), the contact at M at the mean roll (25 um each way), the ellipse at M
-/// (1 %), the path's tangent there (0.2 deg) and the TE at each traced roll on the target parabola (1 % of
-/// its value at the outermost roll). Refused when one stays above 5 tolerances.
-template <class Trial>
-Eigen::VectorXd along_the_path(const Blank& b, FlankSide side, const ContactTarget& t, double deformation,
-                               const Eigen::VectorXd& x6, Trial&& trial_member, const MemberFlanks& gear,
-                               const FlankSurface& Sg, double mean_gap, const std::string& key) {
-  const FlankGrid& G = gear.flank(side);
+/// What the synthesis knows of one pinion flank: the mate's flank and the gear's, the mean frame and the
+/// contact-line frame of the mate there, the target (absent: a face-hobbed flank without one is to stay the
+/// mate's while the shared settings change) and the ease-off Hessian at M wanted.
+struct SideData {
+  FlankSide side = FlankSide::drive;
+  std::string key;
+  std::optional<ContactTarget> target;
+  const FlankGrid* mate = nullptr;
+  const FlankGrid* gear = nullptr;
+  std::optional<FlankSurface> Sg;
+  MeanFrame f;
+  LineFrame lf;
+  Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
+  double mean_gap = 0.0;  // m, before the alignment: the mate's (the tooth keeps its thickness)
+};
+
+SideData side_data(const Blank& b, const MemberFlanks& mate, const MemberFlanks& gear, FlankSide side,
+                   const std::optional<ContactTarget>& t, double deformation) {
+  SideData s;
+  s.side = side;
+  s.key = std::string("pinion.synthesis.") + side_name(side);
+  s.target = t;
+  s.mate = &mate.flank(side);
+  s.gear = &gear.flank(side);
+  const EaseOff e0 = ease_off(b, mate, gear, side);
+  const FlankSurface S0(*s.mate);
+  s.f = mean_frame(S0);
+  s.lf = line_frame(*s.mate, s.f, e0, s.key);
+  s.Sg.emplace(*s.gear);
+  const LocalFit fit0 = fit_local(*s.mate, s.f, e0.value, s.key);
+  s.lf.kappa = cross_curvature(b, S0, *s.Sg, *s.gear, s.f, s.lf, fit0, e0.gear_phase, s.key);
+  s.H = t ? target_hessian(b, s.lf, *t, deformation, s.key) : fit0.hess;
+  s.mean_gap = e0.mean_gap;
+  return s;
+}
+
+/// The local stage's residuals of one flank of a trial pinion but its thickness, in micrometres of ease-off 5 mm
+/// from M: the two slopes and the three Hessian terms against SideData::H; `gap` the mean gap before the
+/// alignment (m).
+constexpr Eigen::Index kLocalResiduals = 5;
+void local_residuals(const Blank& b, const SideData& s, const MemberFlanks& trial, const MemberFlanks& gear,
+                     Eigen::Ref<Eigen::VectorXd> r, double& gap) {
+  const EaseOff e = ease_off(b, trial, gear, s.side);
+  const LocalFit fit = fit_local(*s.mate, s.f, e.value, s.key);
+  const double s1 = 5e-3 / 1e-6, s2 = 0.5 * 5e-3 * 5e-3 / 1e-6;
+  r << fit.grad.x() * s1, fit.grad.y() * s1, (fit.hess(0, 0) - s.H(0, 0)) * s2, (fit.hess(0, 1) - s.H(0, 1)) * s2,
+      (fit.hess(1, 1) - s.H(1, 1)) * s2;
+  gap = e.mean_gap;
+}
+
+/// The path stage's residuals of one flank with a target but its thickness, each over its tolerance: the
+/// contact at M at the mean roll (25 um each way), the ellipse at M (1 %), the path's tangent there (0.2 deg)
+/// and the TE at each traced roll on the target parabola (1 % of its value at the outermost roll); `gap` as
+/// local_residuals. False where the contact cannot be traced.
+constexpr Eigen::Index kPathResiduals = 4 + static_cast<Eigen::Index>(kTraceRolls.size());
+struct Reading {
+  BearingContact local;
+  TracedContact traced;
+};
+bool path_residuals(const Blank& b, const SideData& s, double deformation, const MemberFlanks& trial, const MemberFlanks& gear,
+                    Eigen::Ref<Eigen::VectorXd> r, Reading& rd, double& gap) {
+  const ContactTarget& t = *s.target;
+  const FlankGrid& P = trial.flank(s.side);
+  const EaseOff e = ease_off(b, trial, gear, s.side);
+  gap = e.mean_gap;
+  const FlankSurface Sp(P);
+  const MeanFrame f = mean_frame(Sp);
+  LineFrame lf = line_frame(P, f, e, s.key);
+  const LocalFit fit = fit_local(P, f, e.value, s.key);
+  lf.kappa = cross_curvature(b, Sp, *s.Sg, *s.gear, f, lf, fit, e.gear_phase, s.key);
+  rd.local = contact_of(b, lf, fit, deformation);
+  if (!trace_contact(b, Sp, *s.Sg, *s.gear, f, lf, e.gear_phase, rd.traced)) return false;
+  const TracedContact& tc = rd.traced;
   const double amp = t.te_amplitude * b.gear.teeth / b.pinion.teeth;  // pinion rad half a pitch away
   const double outer = kTraceRolls[2];
   const double te_tol = 0.01 * amp * outer * outer;
-  struct Reading {
-    BearingContact local;
-    TracedContact traced;
-  };
-  std::string failure;
-  auto evaluate = [&](const Eigen::VectorXd& x, Eigen::VectorXd& r, Reading* out) {
-    try {
-      const MemberFlanks trial = trial_member(x);
-      const FlankGrid& P = trial.flank(side);
-      const EaseOff e = ease_off(b, trial, gear, side);
-      const FlankSurface Sp(P);
-      const MeanFrame f = mean_frame(Sp);
-      LineFrame lf = line_frame(P, f, e, key);
-      const LocalFit fit = fit_local(P, f, e.value, key);
-      lf.kappa = cross_curvature(b, Sp, Sg, G, f, lf, fit, e.gear_phase, key);
-      Reading rd{contact_of(b, lf, fit, deformation), {}};
-      if (!trace_contact(b, Sp, Sg, G, f, lf, e.gear_phase, rd.traced)) {
-        failure = "the traced contact leaves a flank";
-        return false;
+  r(0) = tc.at_mean.x() / 25e-6;
+  r(1) = tc.at_mean.y() / 25e-6;
+  r(2) = (rd.local.ellipse_length - t.ellipse_length) / (0.01 * t.ellipse_length);
+  r(3) = line_angle(Eigen::Vector2d(std::cos(tc.path_angle - t.path_angle), std::sin(tc.path_angle - t.path_angle))) /
+         (0.2 * std::numbers::pi / 180.0);
+  for (std::size_t q = 0; q < kTraceRolls.size(); ++q)
+    r(4 + static_cast<Eigen::Index>(q)) = (tc.te[q] - tc.sense * amp * kTraceRolls[q] * kTraceRolls[q]) / te_tol;
+  return true;
+}
+
+/// The refusal of the path stage for a flank whose residuals stay above 5 tolerances: what the best settings give.
+InputError path_refusal(const Blank& b, const SideData& s, const Reading& rd) {
+  const double outer = kTraceRolls[2];
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "the pinion's contact along the mesh cannot be brought to this bearing contact: the best settings "
+                "found give a path of %.1f deg, an ellipse of %.2f mm and a TE parabola of %.1f urad (gear), %.1f and "
+                "%.1f urad at -+%.1f of half a pitch against %.1f wanted",
+                rd.traced.path_angle * 180.0 / std::numbers::pi, rd.local.ellipse_length * 1e3,
+                rd.traced.te_parabola * b.pinion.teeth / b.gear.teeth * 1e6,
+                rd.traced.sense * rd.traced.te[5] * b.pinion.teeth / b.gear.teeth * 1e6,
+                rd.traced.sense * rd.traced.te[2] * b.pinion.teeth / b.gear.teeth * 1e6, outer,
+                s.target->te_amplitude * outer * outer * 1e6);
+  return InputError({}, s.key, "(given)", buf,
+                    "another path angle (the contact runs off the flank), a longer ellipse or a smaller te_amplitude");
+}
+
+/// The residuals of a trial pinion over the flanks `sides`: the thickness (the mean gap before the alignment
+/// against the mate's, in um in the local stage and over 0.02 um in the path stage) per flank but for the
+/// flanks of a completing cut (`one_tooth`: its thickness is set afterwards, hold_the_thickness), then per
+/// flank with a target its path residuals (`path` true) or its local ones, per flank without its local ones
+/// (kept at the mate's form).
+struct Residuals {
+  const Blank& b;
+  const std::vector<const SideData*>& sides;
+  const MemberFlanks& gear;
+  double deformation;
+  bool path;
+  bool one_tooth = false;
+  Eigen::Index thickness_residuals() const { return one_tooth ? 0 : static_cast<Eigen::Index>(sides.size()); }
+  Eigen::Index block(const SideData& s) const { return path && s.target ? kPathResiduals : kLocalResiduals; }
+  Eigen::Index size() const {
+    Eigen::Index n = thickness_residuals();
+    for (const SideData* s : sides) n += block(*s);
+    return n;
+  }
+  /// False where the contact of a flank cannot be traced (`failure` says why); throws where a flank cannot be
+  /// evaluated.
+  bool operator()(const MemberFlanks& trial, Eigen::VectorXd& r, std::string& failure, std::vector<Reading>* out = nullptr) const {
+    r.resize(size());
+    r.head(thickness_residuals()).setZero();
+    Eigen::Index at = thickness_residuals();
+    const double unit = path ? 0.02e-6 : 1e-6;
+    for (std::size_t i = 0; i < sides.size(); ++i) {
+      const SideData& s = *sides[i];
+      Reading rd;
+      double gap = 0.0;
+      if (path && s.target) {
+        if (!path_residuals(b, s, deformation, trial, gear, r.segment(at, kPathResiduals), rd, gap)) {
+          failure = std::string("the traced contact leaves the ") + side_name(s.side) + " flank";
+          return false;
+        }
+      } else {
+        local_residuals(b, s, trial, gear, r.segment(at, kLocalResiduals), gap);
       }
-      const TracedContact& tc = rd.traced;
-      r.resize(5 + static_cast<Eigen::Index>(kTraceRolls.size()));
-      r(0) = (e.mean_gap - mean_gap) / 0.02e-6;
-      r(1) = tc.at_mean.x() / 25e-6;
-      r(2) = tc.at_mean.y() / 25e-6;
-      r(3) = (rd.local.ellipse_length - t.ellipse_length) / (0.01 * t.ellipse_length);
-      r(4) = line_angle(Eigen::Vector2d(std::cos(tc.path_angle - t.path_angle), std::sin(tc.path_angle - t.path_angle))) /
-             (0.2 * std::numbers::pi / 180.0);
-      for (std::size_t q = 0; q < kTraceRolls.size(); ++q)
-        r(5 + static_cast<Eigen::Index>(q)) = (tc.te[q] - tc.sense * amp * kTraceRolls[q] * kTraceRolls[q]) / te_tol;
-      if (out) *out = rd;
-      return r.allFinite();
+      if (out) out->push_back(rd);
+      at += block(s);
+      if (!one_tooth) r(static_cast<Eigen::Index>(i)) = (gap - s.mean_gap) / unit;
+    }
+    return r.allFinite();
+  }
+};
+
+/// One stage of the synthesis: Levenberg-Marquardt on the residuals of `sides` over the parameters x (in
+/// and out; the trial pinion from trial(x)), to `done` tolerances, steps capped at `step_cap`. `key` names what
+/// a failed Jacobian refuses.
+template <class Trial>
+void solve_stage(const Residuals& res, Trial&& trial, Eigen::VectorXd& x, Eigen::VectorXd& r, int iterations, double done,
+                 double step_cap, const std::string& key, std::string& failure) {
+  auto residual = [&](const Eigen::VectorXd& xx, Eigen::VectorXd& rr) {
+    try {
+      return res(trial(xx), rr, failure);
     } catch (const Error& ex) {
       failure = reason_of(ex);
       return false;  // no flank, no conjugate point or no mean frame at these settings: a step too far
     }
   };
-  auto residual = [&](const Eigen::VectorXd& x, Eigen::VectorXd& r) { return evaluate(x, r, nullptr); };
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(9), r;
-  x.head(x6.size()) = x6;  // the local stage's six, or a warm start's nine
-  if (!residual(x, r))
-    throw InputError({}, key, "(given)",
-                     "the contact of the locally synthesized pinion cannot be traced to " + std::to_string(outer).substr(0, 3) +
-                         " of half a pitch from the mean point (" + failure + ")",
-                     "a path angle nearer the profile direction, a longer ellipse or a smaller te_amplitude");
-  levenberg_marquardt(residual, x, r, 20, 0.02, 1.0, key, failure);
-  if (r.lpNorm<Eigen::Infinity>() > 5.0) {
-    Reading rd;
-    evaluate(x, r, &rd);
-    char buf[400];
-    std::snprintf(buf, sizeof buf,
-                  "the pinion's contact along the mesh cannot be brought to this bearing contact: the best settings "
-                  "found give a path of %.1f deg, an ellipse of %.2f mm and a TE parabola of %.1f urad (gear), %.1f and "
-                  "%.1f urad at -+%.1f of half a pitch against %.1f wanted",
-                  rd.traced.path_angle * 180.0 / std::numbers::pi, rd.local.ellipse_length * 1e3,
-                  rd.traced.te_parabola * b.pinion.teeth / b.gear.teeth * 1e6,
-                  rd.traced.sense * rd.traced.te[5] * b.pinion.teeth / b.gear.teeth * 1e6,
-                  rd.traced.sense * rd.traced.te[2] * b.pinion.teeth / b.gear.teeth * 1e6, outer,
-                  t.te_amplitude * outer * outer * 1e6);
-    throw InputError({}, key, "(given)", buf, "another path angle (the contact runs off the flank), a longer ellipse or a smaller te_amplitude");
+  if (!residual(x, r)) {
+    if (res.path)
+      throw InputError({}, key, "(given)",
+                       "the contact of the locally synthesized pinion cannot be traced to " +
+                           std::to_string(kTraceRolls[2]).substr(0, 3) + " of half a pitch from the mean point (" + failure + ")",
+                       "a path angle nearer the profile direction, a longer ellipse or a smaller te_amplitude");
+    throw NumericalError(key + ": the ease-off of the mate pinion cannot be evaluated for local synthesis (" + failure + ")");
   }
-  return x;
+  levenberg_marquardt(residual, x, r, iterations, 0.02, done, step_cap, key, failure);
+
+}
+
+/// After the path stage: refused where a flank's residuals stay above 5 tolerances (naming that flank).
+template <class Trial>
+void accept_path(const Residuals& res, Trial&& trial, const Eigen::VectorXd& x, const Eigen::VectorXd& r) {
+  if (!(r.lpNorm<Eigen::Infinity>() > 5.0)) return;
+  Eigen::VectorXd again;
+  std::string failure;
+  std::vector<Reading> rd;
+  res(trial(x), again, failure, &rd);
+  const Eigen::Index nt = res.thickness_residuals();
+  Eigen::Index at = nt;
+  for (std::size_t i = 0; i < res.sides.size(); ++i) {
+    const SideData& s = *res.sides[i];
+    const Eigen::Index n = res.block(s);
+    const double worst = std::max(r.segment(at, n).lpNorm<Eigen::Infinity>(),
+                                  res.one_tooth ? 0.0 : std::abs(r(static_cast<Eigen::Index>(i))));
+    at += n;
+    if (!(worst > 5.0)) continue;
+    if (s.target) throw path_refusal(res.b, s, rd[i]);
+    throw InputError({}, std::string("pinion.synthesis.") + side_name(s.side), "(absent)",
+                     "the face-hobbed pinion's shared settings cannot reach the other flank's target and keep this "
+                     "flank's mate contact (" + std::to_string(worst).substr(0, 5) + " tolerances off)",
+                     "a target for this flank as well, or one nearer the mate's contact for the other");
+  }
+  throw InputError({}, "pinion.synthesis", "(given)",
+                   "the synthesized pinion cannot keep its tooth thickness at these bearing contacts",
+                   "bearing contacts nearer the mate's");
+}
+
+/// Face hobbing (a completing cut: both flanks on one machine, the blades differ): the parameters of the
+/// shared settings and of each blade (scaled like apply_parameters): radial setting (mm), machine root angle
+/// (10 mrad), ratio of roll (per mille), second-order modified roll (1e-2); per blade, the drive flank's
+/// (outside) then the coast flank's (inside): point radius (mm), blade angle (mrad), profile curvature
+/// (0.1 /m, Blade::curvature_radius = 1 / curvature); the path stage's three more, shared: third-order
+/// modified roll (0.1), helical and radial motion (mm/rad). Not the cradle angle and not the blades' phases:
+/// with the roll they only turn the tooth or one flank about the pinion axis, which changes nothing of the
+/// ease-off after its alignment but the thickness (hold_the_thickness sets it afterwards: kept in the
+/// Levenberg-Marquardt, the point radii's millimetres of flank shift against micrometres of ease-off made the
+/// problem a curved valley that it crept along).
+constexpr Eigen::Index kHobbingLocal = 12, kHobbingPath = 15;
+// The steps of the joint solve are capped at 1000 scaled units only (a guard): the blade curvature's columns
+// are two orders weaker than the others, and capped at 10 (the face-milling flanks' cap) its steps made the
+// local stage creep (the residual 15.7 -> 12.9 um in 40 iterations; uncapped it converged in 13).
+constexpr double kHobbingStepCap = 1000.0;
+void apply_hobbing_parameters(const Eigen::VectorXd& x, MachineSettings& m, Cutter& k) {
+  m.radial_setting += x(0) * 1e-3;
+  m.machine_root_angle += x(1) * 1e-2;
+  m.ratio_of_roll *= 1.0 + x(2) * 1e-3;
+  if (m.modified_roll.empty()) m.modified_roll.push_back(0.0);
+  m.modified_roll[0] += x(3) * 1e-2;
+  for (int i = 0; i < 2; ++i) {
+    Blade& bl = cut_by_outside_blade(MemberId::pinion, i == 0 ? FlankSide::drive : FlankSide::coast) ? k.outside : k.inside;
+    const Eigen::Index o = 4 + 3 * i;
+    bl.point_radius += x(o) * 1e-3;
+    bl.blade_angle += x(o + 1) * 1e-3;
+    // straight below 1e-5 /m (100 km): the arc's centre so far off loses the blade's precision
+    const double kappa = (bl.curvature_radius != 0.0 ? 1.0 / bl.curvature_radius : 0.0) + x(o + 2) * 0.1;
+    bl.curvature_radius = std::abs(kappa) > 1e-5 ? 1.0 / kappa : 0.0;
+  }
+  {
+    // tilt as a vector in the cradle plane (components along and across the cradle radial direction)
+    const double tx = m.tilt * std::cos(m.swivel) + x(10) * 1e-2, ty = m.tilt * std::sin(m.swivel) + x(11) * 1e-2;
+    m.tilt = std::hypot(tx, ty);
+    m.swivel = m.tilt > 0.0 ? std::atan2(ty, tx) : 0.0;
+  }
+  if (x.size() <= kHobbingLocal) return;
+  if (m.modified_roll.size() < 2) m.modified_roll.push_back(0.0);
+  m.modified_roll[1] += x(12) * 1e-1;
+  if (m.helical_motion.empty()) m.helical_motion.push_back(0.0);
+  m.helical_motion[0] += x(13) * 1e-3;
+  if (m.radial_motion.empty()) m.radial_motion.push_back(0.0);
+  m.radial_motion[0] += x(14) * 1e-3;
+}
+
+/// The tooth's thickness as an angle about the pinion axis: the two flanks' mean gaps before the alignment, each
+/// over its rate per radian of pinion rotation |(z x M) . n| at the flank's mean point (a turn of the whole
+/// tooth changes the sum by nothing, to first order).
+double thickness_angle(const FlankGrid& flank, double gap) {
+  const FlankSurface::Eval m = FlankSurface(flank).at(0.0, 0.0);
+  return gap / std::abs(V3::UnitZ().cross(m.point).dot(m.normal));
+}
+
+/// The coast blade's phase that gives the synthesized face-hobbed pinion t the mate's tooth thickness
+/// (thickness_angle, both on teeth placed by place_tooth as the mate: the synthesized flanks may lie far turned
+/// from the mate's, where the gaps are no longer linear in the turn): secant steps on the phase, which turns the
+/// coast flank by -(z0/z1) phase (Blade::phase), to 1e-8 rad (0.3 nm at the bundled pinion's mean point).
+void hold_the_thickness(const Blank& b, const MemberFlanks& gear, const std::vector<SideData>& sides, MemberFlanks& t) {
+  double want = 0.0;
+  for (const SideData& s : sides) want += thickness_angle(*s.mate, s.mean_gap);
+  const FlankOptions o = trial_options();
+  const FlankGrid drive = generate_flank(b, MemberId::pinion, FlankSide::drive, Machine(t.machine, t.cutter, t.teeth), o);
+  auto miss = [&](double phase) {
+    MemberFlanks trial = t;
+    trial.cutter.inside.phase = phase;  // the inside blade cuts the pinion's convex (coast) flank
+    trial.drive = drive;
+    trial.coast = generate_flank(b, MemberId::pinion, FlankSide::coast, Machine(t.machine, trial.cutter, t.teeth), o);
+    place_tooth(trial, b);
+    return thickness_angle(trial.drive, ease_off(b, trial, gear, FlankSide::drive).mean_gap) +
+           thickness_angle(trial.coast, ease_off(b, trial, gear, FlankSide::coast).mean_gap) - want;
+  };
+  double p0 = t.cutter.inside.phase, f0 = miss(p0);
+  double p1 = p0 + 1e-4, f1 = miss(p1);
+  for (int it = 0; it < 8 && std::abs(f1) > 1e-8; ++it) {
+    if (f1 == f0) throw NumericalError("pinion.synthesis: the coast blade's phase does not change the tooth thickness");
+    const double p2 = p1 - f1 * (p1 - p0) / (f1 - f0);
+    p0 = p1, f0 = f1, p1 = p2, f1 = miss(p1);
+  }
+  if (!(std::abs(f1) <= 1e-8)) throw NumericalError("pinion.synthesis: the face-hobbed pinion's thickness does not converge");
+  t.cutter.inside.phase = p1;
+}
+
+/// The face-hobbed pinion (header comment of synthesize_pinion): both flanks solved together, the flank
+/// without a target kept at the mate's contact.
+void synthesize_hobbed_pinion(const LocalSynthesis& ls, const Blank& b, DerivedSet& d, const MemberFlanks& gear,
+                              const MemberFlanks& mate) {
+  std::vector<SideData> data;
+  for (FlankSide side : {FlankSide::drive, FlankSide::coast})
+    data.push_back(side_data(b, mate, gear, side, side == FlankSide::drive ? ls.drive : ls.coast, ls.deformation));
+  const std::vector<const SideData*> sides{&data[0], &data[1]};
+  auto trial = [&](const Eigen::VectorXd& x) {
+    MemberFlanks t = mate;
+    apply_hobbing_parameters(x, t.machine, t.cutter);
+    for (FlankSide side : {FlankSide::drive, FlankSide::coast}) {
+      FlankGrid grid = generate_flank(b, MemberId::pinion, side, Machine(t.machine, t.cutter, t.teeth), trial_options());
+      turn(grid, mate.flank(side).phase);
+      t.flank(side) = std::move(grid);
+    }
+    return t;
+  };
+  const std::string key = "pinion.synthesis";
+  std::string failure;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(kHobbingLocal), r;
+  solve_stage(Residuals{b, sides, gear, ls.deformation, false, true}, trial, x, r, 30, 0.01, kHobbingStepCap, key, failure);
+  x.conservativeResize(kHobbingPath);
+  x.tail(kHobbingPath - kHobbingLocal).setZero();
+  const Residuals path{b, sides, gear, ls.deformation, true, true};
+  solve_stage(path, trial, x, r, 20, 2.0, kHobbingStepCap, key, failure);
+  accept_path(path, trial, x, r);
+  MemberFlanks t = trial(x);
+  hold_the_thickness(b, gear, data, t);
+  d.pinion_machine = t.machine;
+  d.pinion_cutter = t.cutter;
+  d.pinion_coast_machine.reset();
 }
 
 }  // namespace
@@ -618,69 +863,48 @@ BearingContact bearing_contact(const Blank& b, const FlankGrid& pinion_flank, co
 
 void synthesize_pinion(const GearSet& g, const Blank& b, DerivedSet& d, SynthesisStart* start) {
   const LocalSynthesis& ls = *g.pinion.synthesis;
-  if (d.pinion_cutter.process == CuttingProcess::face_hobbing)
-    throw InputError({}, "pinion.synthesis", "(given)",
-                     "local synthesis changes each pinion flank's cutter and settings separately, which a face-hobbing "
-                     "(continuously indexing, completing) cut cannot",
-                     "a face-milling set, or modifications for a face-hobbed one");
   const MemberFlanks gear = placed_member(b, MemberId::gear, d.gear_cutter, d.gear_machine);
   const MemberFlanks mate = placed_member(b, MemberId::pinion, d.pinion_cutter, d.pinion_machine, d.pinion_coast_machine);
+  if (d.pinion_cutter.process == CuttingProcess::face_hobbing) {
+    synthesize_hobbed_pinion(ls, b, d, gear, mate);
+    return;
+  }
   Cutter cutter = d.pinion_cutter;
   std::optional<MachineSettings> drive_machine, coast_machine;
 
   for (FlankSide side : {FlankSide::drive, FlankSide::coast}) {
     const std::optional<ContactTarget>& t = side == FlankSide::drive ? ls.drive : ls.coast;
     if (!t) continue;
-    const std::string key = std::string("pinion.synthesis.") + side_name(side);
+    const SideData s = side_data(b, mate, gear, side, t, ls.deformation);
+    const std::vector<const SideData*> sides{&s};
     const MachineSettings& mate_machine = mate.machine_of(side);
-    const EaseOff e0 = ease_off(b, mate, gear, side);
-    const FlankGrid& P0 = mate.flank(side);
-    const FlankSurface S0(P0);
-    const MeanFrame f = mean_frame(S0);
-    LineFrame lf = line_frame(P0, f, e0, key);
-    const FlankSurface Sg(gear.flank(side));  // the gear flank's surface, for both stages
-    lf.kappa = cross_curvature(b, S0, Sg, gear.flank(side), f, lf, fit_local(P0, f, e0.value, key), e0.gear_phase, key);
-    const Eigen::Matrix2d H = target_hessian(b, lf, *t, ls.deformation, key);
-
+    const double mate_phase = mate.flank(side).phase;
     // the pinion with this flank cut at the mate's settings changed by x (throws where nothing generates)
-    auto trial_member = [&](const Eigen::VectorXd& x) {
+    auto trial = [&](const Eigen::VectorXd& x) {
       MachineSettings m = mate_machine;
       Cutter k = cutter;
       apply_parameters(x, side, m, k);
-      MemberFlanks trial = mate;
-      FlankGrid grid = generate_flank(b, MemberId::pinion, side, Machine(m, k, trial.teeth), trial_options());
-      turn(grid, P0.phase);
-      trial.flank(side) = std::move(grid);
-      return trial;
+      MemberFlanks tr = mate;
+      FlankGrid grid = generate_flank(b, MemberId::pinion, side, Machine(m, k, tr.teeth), trial_options());
+      turn(grid, mate_phase);
+      tr.flank(side) = std::move(grid);
+      return tr;
     };
-    // Local stage: residuals in micrometres of ease-off 5 mm from M (thickness, slopes, Hessian), solved to
-    // 0.01 um (Levenberg-Marquardt on the square system: Newton's steps where they lower the residual)
     std::string failure;
-    auto residual = [&](const Eigen::VectorXd& x, Eigen::VectorXd& r) {
-      try {
-        const EaseOff e = ease_off(b, trial_member(x), gear, side);
-        const LocalFit fit = fit_local(P0, f, e.value, key);
-        const double s1 = 5e-3 / 1e-6, s2 = 0.5 * 5e-3 * 5e-3 / 1e-6;
-        r.resize(6);
-        r << (e.mean_gap - e0.mean_gap) * 1e6, fit.grad.x() * s1, fit.grad.y() * s1, (fit.hess(0, 0) - H(0, 0)) * s2,
-            (fit.hess(0, 1) - H(0, 1)) * s2, (fit.hess(1, 1) - H(1, 1)) * s2;
-        return r.allFinite();
-      } catch (const Error& ex) {
-        failure = reason_of(ex);
-        return false;  // no flank or no conjugate point at these settings: a step too far
-      }
-    };
     std::optional<Eigen::VectorXd>* warm = start ? (side == FlankSide::drive ? &start->drive : &start->coast) : nullptr;
     Eigen::VectorXd x = Eigen::VectorXd::Zero(6), r;
     if (warm && *warm && (*warm)->size() == 9) {
       x = **warm;  // the path stage from where the previous pass ended (its local stage is not repeated)
     } else {
-      if (!residual(x, r))
-        throw NumericalError(key + ": the ease-off of the mate pinion cannot be evaluated for local synthesis (" + failure + ")");
-      levenberg_marquardt(residual, x, r, 12, 0.02, 0.01, key, failure);
+      // Local stage: Levenberg-Marquardt on the square system (Newton's steps where they lower the residual)
+      solve_stage(Residuals{b, sides, gear, ls.deformation, false}, trial, x, r, 12, 0.01, 10.0, s.key, failure);
     }
     // Path stage: the traced contact decides (it refuses what it cannot reach)
-    x = along_the_path(b, side, *t, ls.deformation, x, trial_member, gear, Sg, e0.mean_gap, key);
+    x.conservativeResize(9);
+    if (!(warm && *warm && (*warm)->size() == 9)) x.tail(3).setZero();
+    const Residuals path{b, sides, gear, ls.deformation, true};
+    solve_stage(path, trial, x, r, 20, 1.0, 10.0, s.key, failure);
+    accept_path(path, trial, x, r);
     if (warm) *warm = x;
     MachineSettings m = mate_machine;
     apply_parameters(x, side, m, cutter);  // each flank changes its own blade of the shared cutter

@@ -19,7 +19,7 @@ std::vector<Field> blade_fields() {
       quantity("blade_angle", u::angle, "deg", -60, 60, "Blade (profile) angle against the cutter axis.").needed(),
       quantity("point_radius", u::length, "mm", 0, 2000, "Radius of the blade point from the cutter axis.").open_below().needed(),
       quantity("edge_radius", u::length, "mm", 0, 20, "Edge radius of the blade tip; generates the root fillet.").with_default("\"0 mm\""),
-      quantity("curvature_radius", u::length, "mm", 0, 1e5, "Radius of a circular (curved) blade profile, tangent to the nominal blade line at the tip plane with its centre on the work side, so that it relieves the flank toward the tooth tip by about h²/(2R); 0 for a straight blade.").with_default("\"0 mm\""),
+      quantity("curvature_radius", u::length, "mm", -1e5, 1e5, "Radius of a circular (curved) blade profile, tangent to the nominal blade line at the tip plane: positive with its centre on the work side, so that it relieves the flank toward the tooth tip by about h²/(2R); negative with its centre on the blade side (a convex blade, as local synthesis may give a face-hobbed pinion); 0 for a straight blade.").with_default("\"0 mm\""),
       quantity("toprem_angle", u::angle, "deg", 0, 30, "Toprem angle: below toprem_depth the blade is turned toward the work by this angle (relief near the root of the work tooth); 0 for none.").with_default("\"0 deg\""),
       quantity("toprem_depth", u::length, "mm", 0, 50, "Depth of the Toprem section, from the tip.").with_default("\"0 mm\""),
       quantity("flankrem_angle", u::angle, "deg", 0, 30, "Flankrem angle: above flankrem_height the blade is turned toward the work by this angle (relief near the tip of the work tooth); 0 for none.").with_default("\"0 deg\""),
@@ -112,10 +112,12 @@ std::vector<Field> member_fields(bool pinion) {
                           target("drive"),
                           target("coast"),
                       },
-                      "Local synthesis of the derived pinion settings (no [pinion.machine]; face milling; spiral bevel or "
-                      "hypoid, generated or Formate gear): each flank's machine settings and blade are chosen so that the "
-                      "set has the bearing contact given here, at the mean point and along the contact traced to 0.3 of "
-                      "half a pitch (docs/flanks.md, \"Local synthesis\"); the file's modifications are added on top."));
+                      "Local synthesis of the derived pinion settings (no [pinion.machine]; spiral bevel or hypoid; face "
+                      "milling with a generated or Formate gear, or face hobbing with a generated gear): face milling: "
+                      "each flank's machine settings and blade; face hobbing (one machine for both flanks): the shared "
+                      "settings, tilt included, and each blade; chosen so that the set has the bearing contact given here, "
+                      "at the mean point and along the contact traced to 0.3 of half a pitch (docs/flanks.md, \"Local "
+                      "synthesis\"); the file's modifications are added on top."));
   }
 
   f.push_back(table("pitch",

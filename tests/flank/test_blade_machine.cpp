@@ -85,10 +85,14 @@ TEST(BladeProfile, ToppremAndFlankremRemoveMaterialByTheirAngles) {
   }
 }
 
+// Rb > 0: centre on the work side (a relief toward the tip); Rb < 0: on the blade side (a convex blade, material
+// added toward the tip), the same formulas with the signed radius.
 TEST(BladeProfile, CurvedBladeIsACircleTangentToTheNominalLineAtTheTip) {
-  Blade b = straight_blade(20.0, 0.089, 0.001);
-  b.curvature_radius = 0.5;  // centre on the work side
+  for (double radius : {0.5, -0.3})
   for (bool outside : {true, false}) {
+    Blade b = straight_blade(20.0, 0.089, 0.001);
+    b.curvature_radius = radius;
+    SCOPED_TRACE(radius);
     const double sg = outside ? 1.0 : -1.0;
     const BladeProfile p(b, outside);
     // centre: tip point + Rb * (normal toward the work) = (rp + Rb sg cos a, Rb sin a)
@@ -96,11 +100,11 @@ TEST(BladeProfile, CurvedBladeIsACircleTangentToTheNominalLineAtTheTip) {
     const double cz = b.curvature_radius * std::sin(b.blade_angle);
     for (double h : {0.003, 0.008, 0.014}) {
       const ProfilePoint q = p.at(p.s_at_height(h));
-      EXPECT_NEAR(std::hypot(q.rho - cr, q.z - cz), b.curvature_radius, 1e-12);
+      EXPECT_NEAR(std::hypot(q.rho - cr, q.z - cz), std::abs(b.curvature_radius), 1e-12);
       // bends into the material: the relief from the line grows like h^2 / (2 Rb cos^3 a) (to first order)
       const double dev = sg * (q.rho - line_rho(b, outside, h)) * std::cos(b.blade_angle);
       const double arc = h / std::cos(b.blade_angle);
-      EXPECT_NEAR(dev, arc * arc / (2.0 * b.curvature_radius), 0.02 * arc * arc / (2.0 * b.curvature_radius));
+      EXPECT_NEAR(dev, arc * arc / (2.0 * b.curvature_radius), 0.02 * arc * arc / (2.0 * std::abs(b.curvature_radius)));
       // normal along the radius of the circle, out of the material (away from the centre's side... into the blade)
       EXPECT_NEAR(q.n_rho, (q.rho - cr) / b.curvature_radius, 1e-10);
     }

@@ -191,6 +191,33 @@ TEST(Settings, GeneratedLengthwiseCurveHasTheBlanksSpiralAngles) {
 // every flank node of the deepened tool's grid lies on the original flank's continuous surface within
 // 2 nm (closest point by Newton on FlankSurface, the reference, fitted to a 31 x 61 grid: measured 0.2 nm,
 // the reference's fitting error; against a 9 x 17 grid 71 nm). The fillet and slot bottom are what moves.
+/// The largest distance of the flank nodes of `g` (rows above its fillet) from the surface S (closest points by
+/// Gauss-Newton on S's (u, v), from the node's own (u, v)); nodes whose closest point falls outside S's flank are
+/// left out (below the original flank's first row). `checked` counts the others.
+double off_the_surface(const FlankSurface& S, const FlankGrid& g, int& checked) {
+  double worst = 0.0;
+  int nf = 0;
+  while (g.regions[g.index(nf, 0)] == Region::fillet) ++nf;
+  checked = 0;
+  for (int i = nf; i < g.rows; ++i)
+    for (int j = 0; j < g.cols; ++j) {
+      const V3 p = g.points[g.index(i, j)];
+      double u = std::clamp(g.u[i], -1.0, 1.0), v = g.v[j];
+      for (int it = 0; it < 30; ++it) {
+        const FlankSurface::Eval e = S.at(u, v);
+        const V3 r = e.point - p;
+        Eigen::Matrix2d A;
+        A << e.du.dot(e.du), e.du.dot(e.dv), e.du.dot(e.dv), e.dv.dot(e.dv);
+        const Eigen::Vector2d step = A.ldlt().solve(Eigen::Vector2d(e.du.dot(r), e.dv.dot(r)));
+        u -= step(0), v -= step(1);
+      }
+      if (!(u >= -1.0 && u <= 1.0 && v >= -1.0 && v <= 1.0)) continue;
+      worst = std::max(worst, (S.at(u, v).point - p).norm());
+      ++checked;
+    }
+  return worst;
+}
+
 TEST(Settings, ShallowSynthesizedToolIsBroughtToTheRoot) {
   const GearSet g = spiral();
   const Blank b = compute_blank(g);
@@ -225,28 +252,61 @@ TEST(Settings, ShallowSynthesizedToolIsBroughtToTheRoot) {
   fine.face_points = 61;
   const FlankSurface S(generate_flank(b, MemberId::pinion, FlankSide::drive,
                                       Machine(d0.pinion_machine, d0.pinion_cutter, b.pinion.teeth), fine));
-  double worst = 0.0;
   int nf = 0;
   while (after.regions[after.index(nf, 0)] == Region::fillet) ++nf;
   int checked = 0;
-  for (int i = nf; i < after.rows; ++i)
-    for (int j = 0; j < after.cols; ++j) {
-      const V3 p = after.points[after.index(i, j)];
-      double u = std::clamp(after.u[i], -1.0, 1.0), v = after.v[j];
-      for (int it = 0; it < 30; ++it) {
-        const FlankSurface::Eval e = S.at(u, v);
-        const V3 r = e.point - p;
-        Eigen::Matrix2d A;
-        A << e.du.dot(e.du), e.du.dot(e.dv), e.du.dot(e.dv), e.dv.dot(e.dv);
-        const Eigen::Vector2d step = A.ldlt().solve(Eigen::Vector2d(e.du.dot(r), e.dv.dot(r)));
-        u -= step(0), v -= step(1);
-      }
-      if (!(u >= -1.0 && u <= 1.0 && v >= -1.0 && v <= 1.0)) continue;  // below the original flank's first row
-      worst = std::max(worst, (S.at(u, v).point - p).norm());
-      ++checked;
-    }
+  const double worst = off_the_surface(S, after, checked);
   std::printf("deepened drive flank on the original within %.3g nm at %d nodes; root excess %.1f -> %.1f -> %.1f um\n", worst * 1e9, checked,
               before.root_excess * 1e6, shallow.root_excess * 1e6, after.root_excess * 1e6);
   EXPECT_GT(checked, (after.rows - nf) * after.cols / 2);
   EXPECT_LT(worst, 2e-9);
+}
+
+// A tilted tool (its axis off the cradle axis; the synthesized face-hobbed pinion's) made deeper along its own
+// axis: the cutter centre moves in the cradle plane by depth sin(tilt), the work along the cradle axis by
+// depth cos(tilt), the swivel keeps the axis' direction and, face hobbing, the blades' phases the head's turn.
+// Reference: the flank of the deeper tool, a 31 x 61 grid's surface; the nodes of the flank before lie on it
+// within 2 nm (as the untilted tool's), and the slot bottom is deeper by about the depth.
+TEST(Settings, DeeperTiltedToolKeepsTheFlank) {
+  for (bool hobbing : {false, true}) {
+    GearSet g = spiral();
+    g.gear.cutter = load_gear_set(std::string(BEVELSIM_SOURCE_DIR) + "/data/examples/spiral_bevel.toml").gear.cutter;
+    if (hobbing) g.gear.cutter->process = CuttingProcess::face_hobbing, g.gear.cutter->blade_groups = 5;
+    const Blank b = compute_blank(g);
+    DerivedSet d = derive_settings(g, b);
+    MachineSettings m = d.pinion_machine;
+    m.tilt = 0.015;
+    m.swivel = 0.9;
+    FlankOptions o;
+    o.profile_points = 9;
+    o.face_points = 17;
+    o.check_root = false;
+    o.apply_modifications = false;
+    FlankOptions fine = o;
+    fine.profile_points = 31;
+    fine.face_points = 61;
+    for (FlankSide side : {FlankSide::drive, FlankSide::coast}) {
+      SCOPED_TRACE(std::string(hobbing ? "face hobbing, " : "face milling, ") + (side == FlankSide::drive ? "drive" : "coast"));
+      const FlankGrid before = generate_flank(b, MemberId::pinion, side, Machine(m, d.pinion_cutter, b.pinion.teeth), o);
+      MachineSettings deeper = m;
+      Cutter k = d.pinion_cutter;
+      const double depth = 0.3e-3;
+      deepen_tool(deeper, k, depth, true, true);
+      EXPECT_NE(deeper.cradle_angle, m.cradle_angle);
+      EXPECT_NEAR(deeper.cradle_angle + deeper.swivel, m.cradle_angle + m.swivel, 1e-15);
+      const FlankGrid after = generate_flank(b, MemberId::pinion, side, Machine(deeper, k, b.pinion.teeth), o);
+      // the original flank's nodes on the deeper tool's flank (which reaches further toward the root)
+      const FlankSurface S(generate_flank(b, MemberId::pinion, side, Machine(deeper, k, b.pinion.teeth), fine));
+      int checked = 0;
+      const double worst = off_the_surface(S, before, checked);
+      std::printf("%s %s: original flank on the deeper tilted tool's within %.3g nm at %d nodes; root excess %.1f -> %.1f um; folds %d %d\n",
+                  hobbing ? "hobbing" : "milling", side == FlankSide::drive ? "drive" : "coast", worst * 1e9, checked,
+                  before.root_excess * 1e6, after.root_excess * 1e6, before.root_fold.columns, after.root_fold.columns);
+      int nf = 0;
+      while (before.regions[before.index(nf, 0)] == Region::fillet) ++nf;
+      EXPECT_GT(checked, (before.rows - nf) * before.cols / 2);
+      EXPECT_LT(worst, 2e-9);
+      EXPECT_NEAR(before.root_excess - after.root_excess, depth, 0.1 * depth);
+    }
+  }
 }

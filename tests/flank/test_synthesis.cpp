@@ -298,6 +298,15 @@ void expect_reached(const GearSetFlanks& f, FlankSide side, const ContactTarget&
   EXPECT_NEAR(bc.te_amplitude, r.te_amplitude, 0.05 * r.te_amplitude);
 }
 
+/// The spiral bevel set face hobbed: its gear cutter as a five-start face-hobbing head, everything else derived.
+GearSet hobbed_set() {
+  GearSet g = derived_set("spiral_bevel.toml");
+  g.gear.cutter = load_gear_set(std::string(BEVELSIM_SOURCE_DIR) + "/data/examples/spiral_bevel.toml").gear.cutter;
+  g.gear.cutter->process = CuttingProcess::face_hobbing;
+  g.gear.cutter->blade_groups = 5;
+  return g;
+}
+
 LocalSynthesis targets() {
   LocalSynthesis ls;
   ls.drive = ContactTarget{30.0 * kDeg, 12e-3, 40e-6};
@@ -368,13 +377,12 @@ TEST(Synthesis, ImpossibleTargetsNameTheKey) {
   GearSet hy = derived_set("hypoid_axle.toml");
   hy.pinion.synthesis = targets();
   EXPECT_EQ(refused_key(hy), "pinion.synthesis.drive");
-  // face hobbing completes both flanks in one cut
-  GearSet h = derived_set("spiral_bevel.toml");
-  h.gear.cutter = load_gear_set(std::string(BEVELSIM_SOURCE_DIR) + "/data/examples/spiral_bevel.toml").gear.cutter;
-  h.gear.cutter->process = CuttingProcess::face_hobbing;
-  h.gear.cutter->blade_groups = 5;
-  h.pinion.synthesis = targets();
-  EXPECT_EQ(refused_key(h), "pinion.synthesis");
+  // face hobbing (both flanks solved together) checks each flank's target alike
+  GearSet h = hobbed_set();
+  LocalSynthesis lh = targets();
+  lh.coast->te_amplitude = 0.05;
+  h.pinion.synthesis = lh;
+  EXPECT_EQ(refused_key(h), "pinion.synthesis.coast.te_amplitude");
 }
 
 // A pinion cut flank by flank ([pinion.coast_machine]): the drive flank comes from [pinion.machine], the
@@ -519,4 +527,36 @@ TEST(Synthesis, TheOtherHandReachesTheSameBearingContact) {
   const GearSetFlanks f = generate_flanks(g, fine());
   expect_reached(f, FlankSide::drive, *g.pinion.synthesis->drive, g.pinion.synthesis->deformation);
   expect_reached(f, FlankSide::coast, *g.pinion.synthesis->coast, g.pinion.synthesis->deformation);
+}
+
+
+// Face hobbing is a completing cut: one machine for both flanks, the blades differ. Both flanks are solved
+// together (synthesis.cpp, synthesize_hobbed_pinion: the shared settings with the tilt, each blade's point
+// radius, angle and curvature; the coast blade's phase holds the thickness). Reference: the independent
+// tangency analysis (contact_analysis) on the set generated from the derived settings, as for face milling.
+TEST(Synthesis, FaceHobbedPinionReachesTheBearingContactOnOneMachine) {
+  GearSet g = hobbed_set();
+  g.pinion.synthesis = targets();
+  const Blank b = compute_blank(g);
+  const DerivedSet d = derive_settings(g, b);
+  EXPECT_FALSE(d.pinion_coast_machine.has_value());
+  EXPECT_EQ(d.pinion_cutter.process, CuttingProcess::face_hobbing);
+  EXPECT_GT(d.pinion_machine.tilt, 0.0);
+  std::printf("face-hobbed pinion: tilt %.3f deg, swivel %.3f deg, machine root angle %.3f deg\n", d.pinion_machine.tilt / kDeg,
+              d.pinion_machine.swivel / kDeg, d.pinion_machine.machine_root_angle / kDeg);
+  for (const Blade* bl : {&d.pinion_cutter.outside, &d.pinion_cutter.inside})
+    std::printf("  blade: point radius %.4f mm, angle %.4f deg, curvature radius %.1f mm, phase %.4f deg\n",
+                bl->point_radius * 1e3, bl->blade_angle / kDeg, bl->curvature_radius * 1e3, bl->phase / kDeg);
+  // the set with these settings given (no second synthesis)
+  g.gear.machine = d.gear_machine;
+  g.pinion.cutter = d.pinion_cutter;
+  g.pinion.machine = d.pinion_machine;
+  const LocalSynthesis ls = *g.pinion.synthesis;
+  g.pinion.synthesis.reset();
+  const GearSetFlanks f = generate_flanks(g, fine());
+  expect_reached(f, FlankSide::drive, *ls.drive, ls.deformation);
+  expect_reached(f, FlankSide::coast, *ls.coast, ls.deformation);
+  // the tooth keeps the mate's thickness (its backlash from the blades' phases)
+  const GearSetFlanks mate = generate_flanks(hobbed_set(), fine());
+  EXPECT_NEAR(backlash_angle(f), backlash_angle(mate), 0.2e-6 / 0.025);
 }
