@@ -420,6 +420,17 @@ Eigen::Matrix2d target_hessian(const Blank& b, const LineFrame& lf, const Contac
   return R * A * R.transpose();
 }
 
+/// The path stage's three shared parameters from x(first): 0.1 of the third-order modified roll, mm/rad of
+/// helical motion, mm/rad of radial motion (the first coefficients, added where absent).
+void add_path_motions(const Eigen::VectorXd& x, Eigen::Index first, MachineSettings& m) {
+  if (m.modified_roll.size() < 2) m.modified_roll.resize(2, 0.0);
+  m.modified_roll[1] += x(first) * 1e-1;
+  if (m.helical_motion.empty()) m.helical_motion.push_back(0.0);
+  m.helical_motion[0] += x(first + 1) * 1e-3;
+  if (m.radial_motion.empty()) m.radial_motion.push_back(0.0);
+  m.radial_motion[0] += x(first + 2) * 1e-3;
+}
+
 /// The pinion settings and blade with the synthesis parameters applied (scaled: mm, 10 mrad, mm, mrad,
 /// per mille, 1e-2; the path stage's three more: 0.1 of the third-order modified roll, mm/rad of helical
 /// motion, mm/rad of radial motion).
@@ -432,13 +443,7 @@ void apply_parameters(const Eigen::VectorXd& x, FlankSide side, MachineSettings&
   m.ratio_of_roll *= 1.0 + x(4) * 1e-3;
   if (m.modified_roll.empty()) m.modified_roll.push_back(0.0);
   m.modified_roll[0] += x(5) * 1e-2;
-  if (x.size() <= 6) return;
-  if (m.modified_roll.size() < 2) m.modified_roll.push_back(0.0);
-  m.modified_roll[1] += x(6) * 1e-1;
-  if (m.helical_motion.empty()) m.helical_motion.push_back(0.0);
-  m.helical_motion[0] += x(7) * 1e-3;
-  if (m.radial_motion.empty()) m.radial_motion.push_back(0.0);
-  m.radial_motion[0] += x(8) * 1e-3;
+  if (x.size() > 6) add_path_motions(x, 6, m);
 }
 
 FlankOptions trial_options() {
@@ -450,6 +455,13 @@ FlankOptions trial_options() {
   o.check_root = false;
   o.root_grading = 0.35;  // rows near the mean point as dense as the fit around it was validated with
   return o;
+}
+
+/// A pinion flank of a trial of the synthesis (trial_options), turned like the mate's flank by `phase`.
+FlankGrid trial_flank(const Blank& b, FlankSide side, const MachineSettings& m, const Cutter& k, double phase) {
+  FlankGrid grid = generate_flank(b, MemberId::pinion, side, Machine(m, k, b.pinion.teeth), trial_options());
+  turn(grid, phase);
+  return grid;
 }
 
 MemberFlanks placed_member(const Blank& b, MemberId m, const Cutter& k, const MachineSettings& s,
@@ -648,7 +660,6 @@ struct Residuals {
   /// evaluated.
   bool operator()(const MemberFlanks& trial, Eigen::VectorXd& r, std::string& failure, std::vector<Reading>* out = nullptr) const {
     r.resize(size());
-    r.head(thickness_residuals()).setZero();
     Eigen::Index at = thickness_residuals();
     const double unit = path ? 0.02e-6 : 1e-6;
     for (std::size_t i = 0; i < sides.size(); ++i) {
@@ -694,7 +705,6 @@ void solve_stage(const Residuals& res, Trial&& trial, Eigen::VectorXd& x, Eigen:
     throw NumericalError(key + ": the ease-off of the mate pinion cannot be evaluated for local synthesis (" + failure + ")");
   }
   levenberg_marquardt(residual, x, r, iterations, 0.02, done, step_cap, key, failure);
-
 }
 
 /// After the path stage: refused where a flank's residuals stay above 5 tolerances (naming that flank).
@@ -719,10 +729,7 @@ void accept_path(const Residuals& res, Trial&& trial, const Eigen::VectorXd& x, 
                      "the face-hobbed pinion's shared settings cannot reach the other flank's target and keep this "
                      "flank's mate contact (" + std::to_string(worst).substr(0, 5) + " tolerances off)",
                      "a target for this flank as well, or one nearer the mate's contact for the other");
-  }
-  throw InputError({}, "pinion.synthesis", "(given)",
-                   "the synthesized pinion cannot keep its tooth thickness at these bearing contacts",
-                   "bearing contacts nearer the mate's");
+  }  // every residual belongs to a flank: one of them has thrown
 }
 
 /// Face hobbing (a completing cut: both flanks on one machine, the blades differ): the parameters of the
@@ -761,13 +768,7 @@ void apply_hobbing_parameters(const Eigen::VectorXd& x, MachineSettings& m, Cutt
     m.tilt = std::hypot(tx, ty);
     m.swivel = m.tilt > 0.0 ? std::atan2(ty, tx) : 0.0;
   }
-  if (x.size() <= kHobbingLocal) return;
-  if (m.modified_roll.size() < 2) m.modified_roll.push_back(0.0);
-  m.modified_roll[1] += x(12) * 1e-1;
-  if (m.helical_motion.empty()) m.helical_motion.push_back(0.0);
-  m.helical_motion[0] += x(13) * 1e-3;
-  if (m.radial_motion.empty()) m.radial_motion.push_back(0.0);
-  m.radial_motion[0] += x(14) * 1e-3;
+  if (x.size() > kHobbingLocal) add_path_motions(x, kHobbingLocal, m);
 }
 
 /// The tooth's thickness as an angle about the pinion axis: the two flanks' mean gaps before the alignment, each
@@ -818,11 +819,8 @@ void synthesize_hobbed_pinion(const LocalSynthesis& ls, const Blank& b, DerivedS
   auto trial = [&](const Eigen::VectorXd& x) {
     MemberFlanks t = mate;
     apply_hobbing_parameters(x, t.machine, t.cutter);
-    for (FlankSide side : {FlankSide::drive, FlankSide::coast}) {
-      FlankGrid grid = generate_flank(b, MemberId::pinion, side, Machine(t.machine, t.cutter, t.teeth), trial_options());
-      turn(grid, mate.flank(side).phase);
-      t.flank(side) = std::move(grid);
-    }
+    for (FlankSide side : {FlankSide::drive, FlankSide::coast})
+      t.flank(side) = trial_flank(b, side, t.machine, t.cutter, mate.flank(side).phase);
     return t;
   };
   const std::string key = "pinion.synthesis";
@@ -885,23 +883,21 @@ void synthesize_pinion(const GearSet& g, const Blank& b, DerivedSet& d, Synthesi
       Cutter k = cutter;
       apply_parameters(x, side, m, k);
       MemberFlanks tr = mate;
-      FlankGrid grid = generate_flank(b, MemberId::pinion, side, Machine(m, k, tr.teeth), trial_options());
-      turn(grid, mate_phase);
-      tr.flank(side) = std::move(grid);
+      tr.flank(side) = trial_flank(b, side, m, k, mate_phase);
       return tr;
     };
     std::string failure;
     std::optional<Eigen::VectorXd>* warm = start ? (side == FlankSide::drive ? &start->drive : &start->coast) : nullptr;
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(6), r;
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(9), r;
     if (warm && *warm && (*warm)->size() == 9) {
       x = **warm;  // the path stage from where the previous pass ended (its local stage is not repeated)
     } else {
       // Local stage: Levenberg-Marquardt on the square system (Newton's steps where they lower the residual)
-      solve_stage(Residuals{b, sides, gear, ls.deformation, false}, trial, x, r, 12, 0.01, 10.0, s.key, failure);
+      Eigen::VectorXd x6 = x.head(6);
+      solve_stage(Residuals{b, sides, gear, ls.deformation, false}, trial, x6, r, 12, 0.01, 10.0, s.key, failure);
+      x.head(6) = x6;
     }
     // Path stage: the traced contact decides (it refuses what it cannot reach)
-    x.conservativeResize(9);
-    if (!(warm && *warm && (*warm)->size() == 9)) x.tail(3).setZero();
     const Residuals path{b, sides, gear, ls.deformation, true};
     solve_stage(path, trial, x, r, 20, 1.0, 10.0, s.key, failure);
     accept_path(path, trial, x, r);
