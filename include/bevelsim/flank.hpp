@@ -171,6 +171,9 @@ struct FlankGrid {
   /// Largest height of the slot bottom above the root cone beyond the clearance, m (<= 0: the cutter
   /// reaches the root everywhere); FlankOptions::check_root fails when it is positive.
   double root_excess = 0.0;
+  /// Per column: the height of the slot bottom (the blade tip's envelope, s = s_min) above the root cone
+  /// in the axial section, m (negative: cut deeper than the root cone; NaN where it has no solution).
+  std::vector<double> root_height;
   /// A fold of the blade's envelope right above the end of the edge radius (generated members): in a
   /// column's axial section the height first falls as the blade parameter s grows from the end of the
   /// edge radius (s = 0) and rises only beyond a limit point, a cusp of the envelope. The blade between
@@ -521,9 +524,9 @@ void place_tooth(MemberFlanks& f, const Blank& b);
 /// ease-off has zero slope and the second-order form of the target there. d holds the mate's settings
 /// on entry and the synthesized ones on return (the drive flank's in pinion_machine, the coast flank's
 /// in pinion_coast_machine). A face-hobbed pinion (a completing cut) is solved for both flanks together on one
-/// machine: the shared radial setting, machine root angle, tilt and swivel, ratio of roll and modified roll,
-/// per blade its point radius, blade angle and profile curvature, the coast blade's phase for the thickness
-/// (pinion_coast_machine absent on return; `start` not used).
+/// machine: the shared radial setting, machine root angle, tilt and swivel, sliding base, ratio of roll and
+/// modified roll, per blade its point radius, blade angle and profile curvature, the coast blade's phase for the
+/// thickness; the slot bottom held near the root cone (pinion_coast_machine absent on return; `start` not used).
 /// `start` (optional, in and out): per flank the nine synthesis parameters (changes against the mate's
 /// settings, synthesis.cpp apply_parameters) a previous call ended with; given, the local stage is skipped
 /// and the path stage starts from them (derive_settings repeats the synthesis after making a Formate gear's
@@ -544,7 +547,8 @@ void deepen_tool(MachineSettings& m, Cutter& k, double depth, bool outside_blade
 /// blades with one machine for both flanks) whose slot bottom stays above the root cone beyond the clearance (FlankGrid::root_excess of a
 /// 5 x 9 trial generation) gets its tool made deeper (deepen_tool, 1.05 times the excess, at most three
 /// times); derive_settings calls it after the synthesis of a generated gear's mate. Throws InputError naming
-/// pinion.synthesis.<side> where it cannot.
+/// pinion.synthesis.<side> where it cannot, and where the slot bottom lies more than twice the clearance below
+/// the root cone (FlankGrid::root_height).
 void reach_the_root(const Blank& b, DerivedSet& d);
 
 }  // namespace flank

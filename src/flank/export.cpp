@@ -184,6 +184,10 @@ void grid_h5(const h5::File& f, const std::string& g, const FlankGrid& grid) {
   field("region", reg, {r, c}, "1", "0 flank, 1 root fillet");
   field("modification", scalar(grid.modification), {r, c}, "m",
         "sum of the modifications and deviations, removed along the normal (positive: material removed)");
+  if (grid.root_height.size() == c)
+    axis("root_height", grid.root_height, "m",
+         "per column: the slot bottom (the blade tip's envelope) above the root cone in the axial section, negative "
+         "below it");
 }
 
 void blank_h5(const h5::File& f, const Blank& b) {

@@ -548,6 +548,7 @@ FlankGrid generate_flank(const Blank& b, MemberId m, FlankSide side, const Machi
     const double clearance = std::max(mb.mean_dedendum - other.mean_addendum, 0.0);
     const V2 nr(-std::sin(lay.root_angle), std::cos(lay.root_angle));
     g.root_excess = -std::numeric_limits<double>::infinity();
+    g.root_height.assign(cols, std::numeric_limits<double>::quiet_NaN());
     for (int j = 0; j < cols; ++j) {
       V3 x = nf > 0 ? sol[g.index(0, j)] : boundary[j].x;
       if (nf == 0 && s_min < 0.0) {
@@ -558,6 +559,7 @@ FlankGrid generate_flank(const Blank& b, MemberId m, FlankSide side, const Machi
       }
       const auto e = surf.at(x(0), x(1), x(2));
       const double above = (axial_section(e.point) - V2(lay.root_apex, 0.0)).dot(nr);
+      g.root_height[j] = above;
       g.root_excess = std::max(g.root_excess, above - clearance);
       if (opt.check_root && above > clearance + 1e-6)
         throw InputError({}, key, where(0, j, axial_section(e.point), "root"),

@@ -294,12 +294,16 @@ void turn_in_the_backlash(const Blank& b, const MachineSettings& mate, DerivedSe
   d.pinion_coast_machine = out[1];
 }
 
-/// How far the slot bottom of one flank cut by (ms, k) stays above the root cone beyond the clearance
-/// (FlankGrid::root_excess; positive: the cutter does not reach the root): a 5 x 9 trial generation.
-double root_excess_of(const Blank& b, MemberId m, FlankSide side, const MachineSettings& ms, const Cutter& k) {
+/// One flank cut by (ms, k) as a 5 x 9 trial generation for its slot bottom (FlankGrid::root_excess, root_height).
+FlankGrid root_trial(const Blank& b, MemberId m, FlankSide side, const MachineSettings& ms, const Cutter& k) {
   FlankOptions o;
   o.profile_points = 5, o.face_points = 9, o.apply_modifications = false, o.check_root = false;
-  return generate_flank(b, m, side, Machine(ms, k, b.member(m).teeth), o).root_excess;
+  return generate_flank(b, m, side, Machine(ms, k, b.member(m).teeth), o);
+}
+/// How far the slot bottom of one flank cut by (ms, k) stays above the root cone beyond the clearance
+/// (FlankGrid::root_excess; positive: the cutter does not reach the root).
+double root_excess_of(const Blank& b, MemberId m, FlankSide side, const MachineSettings& ms, const Cutter& k) {
+  return root_trial(b, m, side, ms, k).root_excess;
 }
 double root_excess_of(const Blank& b, MemberId m, const MachineSettings& ms, const Cutter& k) {
   return std::max(root_excess_of(b, m, FlankSide::drive, ms, k), root_excess_of(b, m, FlankSide::coast, ms, k));
@@ -414,15 +418,31 @@ void reach_the_root(const Blank& b, DerivedSet& d) {
     const bool shared = !d.pinion_coast_machine;
     const bool outside = cut_by_outside_blade(MemberId::pinion, side);
     for (int pass = 0;; ++pass) {
-      double e = 0.0;
+      FlankGrid trial;
       try {
-        e = root_excess_of(b, MemberId::pinion, side, ms, d.pinion_cutter);
+        trial = root_trial(b, MemberId::pinion, side, ms, d.pinion_cutter);
       } catch (const InputError& ex) {
         throw InputError(ex.where(), key, ex.value(), "the synthesized settings: " + ex.problem(),
                          "another bearing contact for this flank (a path angle nearer the mate's, a longer ellipse, a "
                          "smaller te_amplitude)");
       }
-      if (e <= 0.0) break;
+      const double e = trial.root_excess;
+      if (e <= 0.0) {
+        // nor far below it: a slot cut deeper than the root cone by twice the clearance weakens the tooth's root
+        // (the mate's own root line lies within the clearance of the cone, docs/flanks.md "Choice of tau")
+        const MemberBlank& mb = b.pinion;
+        const double clearance = std::max(mb.mean_dedendum - b.gear.mean_addendum, 0.0);
+        double lowest = 0.0;
+        for (double h : trial.root_height)
+          if (std::isfinite(h)) lowest = std::min(lowest, h);
+        if (lowest < -2.0 * clearance)
+          throw InputError({}, key, "(given)",
+                           "the synthesized tool cuts the pinion's slot " + std::to_string(-lowest * 1e3).substr(0, 5) +
+                               " mm below its root cone (more than twice the clearance, " +
+                               std::to_string(clearance * 1e3).substr(0, 5) + " mm)",
+                           "a bearing contact nearer the conjugate one (a longer ellipse, a smaller te_amplitude)");
+        break;
+      }
       if (pass == 3)
         throw InputError({}, key, "(given)",
                          "the synthesized tool still misses the pinion's root cone by " + std::to_string(e * 1e3) +

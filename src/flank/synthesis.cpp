@@ -42,8 +42,9 @@
 //    lengthwise crowning without thinning the tooth, so each flank gets its own settings (the fixed-setting
 //    method of pinion finishing): MemberFlanks::coast_machine. The cutter keeps two blades; each flank
 //    is cut by one of them, at its own settings.
-//  * Face hobbing cuts completing: both flanks on one machine, solved together (synthesize_hobbed_pinion and
-//    apply_hobbing_parameters below; docs/flanks.md says what was tried first).
+//  * Face hobbing cuts completing: both flanks on one machine, solved together with the slot bottom held at the
+//    root cone (synthesize_hobbed_pinion, apply_hobbing_parameters and Residuals below; docs/flanks.md says what
+//    was tried first).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -548,6 +549,7 @@ struct SideData {
   LineFrame lf;
   Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
   double mean_gap = 0.0;  // m, before the alignment: the mate's (the tooth keeps its thickness)
+  std::array<double, 2> root{};  // m: the mate's slot bottom above the root cone at the toe and the heel
 };
 
 SideData side_data(const Blank& b, const MemberFlanks& mate, const MemberFlanks& gear, FlankSide side,
@@ -567,6 +569,7 @@ SideData side_data(const Blank& b, const MemberFlanks& mate, const MemberFlanks&
   s.lf.kappa = cross_curvature(b, S0, *s.Sg, *s.gear, s.f, s.lf, fit0, e0.gear_phase, s.key);
   s.H = t ? target_hessian(b, s.lf, *t, deformation, s.key) : fit0.hess;
   s.mean_gap = e0.mean_gap;
+  s.root = {s.mate->root_height.front(), s.mate->root_height.back()};
   return s;
 }
 
@@ -641,7 +644,13 @@ InputError path_refusal(const Blank& b, const SideData& s, const Reading& rd) {
 /// against the mate's, in um in the local stage and over 0.02 um in the path stage) per flank but for the
 /// flanks of a completing cut (`one_tooth`: its thickness is set afterwards, hold_the_thickness), then per
 /// flank with a target its path residuals (`path` true) or its local ones, per flank without its local ones
-/// (kept at the mate's form).
+/// (kept at the mate's form). A completing cut's one machine also moves the slot bottom, which the flanks'
+/// conditions do not see (without these the bundled face-hobbed set's solve turned the machine root angle by
+/// 7.9 deg and cut the slot 11.7 mm below the root cone, the envelope folding over 10 mm of blade): per flank
+/// the highest point of its blade tip's envelope (FlankGrid::root_height) at most 0.9 of the clearance above
+/// the root cone (the cutter reaches the root) and the lowest at most half the clearance below the mate's
+/// lowest or the cone, then the two flanks' mean at the toe and at the heel where the mate's is (in 50 um in
+/// the local stage, over 25 um in the path stage).
 struct Residuals {
   const Blank& b;
   const std::vector<const SideData*>& sides;
@@ -651,8 +660,9 @@ struct Residuals {
   bool one_tooth = false;
   Eigen::Index thickness_residuals() const { return one_tooth ? 0 : static_cast<Eigen::Index>(sides.size()); }
   Eigen::Index block(const SideData& s) const { return path && s.target ? kPathResiduals : kLocalResiduals; }
+  Eigen::Index root_residuals() const { return one_tooth ? 2 + 2 * static_cast<Eigen::Index>(sides.size()) : 0; }
   Eigen::Index size() const {
-    Eigen::Index n = thickness_residuals();
+    Eigen::Index n = thickness_residuals() + root_residuals();
     for (const SideData* s : sides) n += block(*s);
     return n;
   }
@@ -677,6 +687,24 @@ struct Residuals {
       if (out) out->push_back(rd);
       at += block(s);
       if (!one_tooth) r(static_cast<Eigen::Index>(i)) = (gap - s.mean_gap) / unit;
+    }
+    if (root_residuals() > 0) {
+      const double root_unit = path ? 25e-6 : 50e-6;
+      const double clearance = std::max(b.pinion.mean_dedendum - b.gear.mean_addendum, 0.0);
+      double mean[2] = {0.0, 0.0};
+      for (const SideData* s : sides) {
+        const std::vector<double>& h = trial.flank(s->side).root_height;
+        for (int e = 0; e < 2; ++e) mean[e] += ((e == 0 ? h.front() : h.back()) - s->root[e]) / static_cast<double>(sides.size());
+        if (!std::all_of(h.begin(), h.end(), [](double x) { return std::isfinite(x); })) {
+          failure = std::string("the slot bottom of the ") + side_name(s->side) + " flank has no envelope";
+          return false;
+        }
+        const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
+        r(at++) = std::max(*hi - 0.9 * clearance, 0.0) / root_unit;
+        r(at++) = std::max(std::min({s->root[0], s->root[1], 0.0}) - 0.5 * clearance - *lo, 0.0) / root_unit;
+      }
+      r(at++) = mean[0] / root_unit;
+      r(at++) = mean[1] / root_unit;
     }
     return r.allFinite();
   }
@@ -729,20 +757,27 @@ void accept_path(const Residuals& res, Trial&& trial, const Eigen::VectorXd& x, 
                      "the face-hobbed pinion's shared settings cannot reach the other flank's target and keep this "
                      "flank's mate contact (" + std::to_string(worst).substr(0, 5) + " tolerances off)",
                      "a target for this flank as well, or one nearer the mate's contact for the other");
-  }  // every residual belongs to a flank: one of them has thrown
+  }
+  // what is left off is the slot bottom's (Residuals::root_residuals)
+  throw InputError({}, "pinion.synthesis", "(given)",
+                   "the face-hobbed pinion's settings for this bearing contact cannot keep the slot bottom at the root "
+                   "cone (" + std::to_string(r.tail(res.root_residuals()).lpNorm<Eigen::Infinity>() * 25e-3).substr(0, 5) +
+                       " mm off)",
+                   "a bearing contact nearer the conjugate one (a longer ellipse, a smaller te_amplitude)");
 }
 
 /// Face hobbing (a completing cut: both flanks on one machine, the blades differ): the parameters of the
 /// shared settings and of each blade (scaled like apply_parameters): radial setting (mm), machine root angle
 /// (10 mrad), ratio of roll (per mille), second-order modified roll (1e-2); per blade, the drive flank's
 /// (outside) then the coast flank's (inside): point radius (mm), blade angle (mrad), profile curvature
-/// (0.1 /m, Blade::curvature_radius = 1 / curvature); the path stage's three more, shared: third-order
-/// modified roll (0.1), helical and radial motion (mm/rad). Not the cradle angle and not the blades' phases:
+/// (0.1 /m, Blade::curvature_radius = 1 / curvature); the tilt's two components (10 mrad) and the sliding base
+/// (mm: with the machine root angle and the tilt it holds the slot bottom, Residuals); the path stage's three
+/// more, shared: third-order modified roll (0.1), helical and radial motion (mm/rad). Not the cradle angle and not the blades' phases:
 /// with the roll they only turn the tooth or one flank about the pinion axis, which changes nothing of the
 /// ease-off after its alignment but the thickness (hold_the_thickness sets it afterwards: kept in the
 /// Levenberg-Marquardt, the point radii's millimetres of flank shift against micrometres of ease-off made the
 /// problem a curved valley that it crept along).
-constexpr Eigen::Index kHobbingLocal = 12, kHobbingPath = 15;
+constexpr Eigen::Index kHobbingLocal = 13, kHobbingPath = 16;
 // The steps of the joint solve are capped at 1000 scaled units only (a guard): the blade curvature's columns
 // are two orders weaker than the others, and capped at 10 (the face-milling flanks' cap) its steps made the
 // local stage creep (the residual 15.7 -> 12.9 um in 40 iterations; uncapped it converged in 13).
@@ -768,6 +803,7 @@ void apply_hobbing_parameters(const Eigen::VectorXd& x, MachineSettings& m, Cutt
     m.tilt = std::hypot(tx, ty);
     m.swivel = m.tilt > 0.0 ? std::atan2(ty, tx) : 0.0;
   }
+  m.sliding_base += x(12) * 1e-3;
   if (x.size() > kHobbingLocal) add_path_motions(x, kHobbingLocal, m);
 }
 

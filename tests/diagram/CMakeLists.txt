@@ -5,7 +5,8 @@
 function(bevelsim_mit_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES} $<TARGET_OBJECTS:bevelsim_diagram_obj>)
-  target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src/diagram ${PROJECT_SOURCE_DIR}/src/core)
+  target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src/diagram ${PROJECT_SOURCE_DIR}/src/core
+                             ${PROJECT_SOURCE_DIR}/tests/support)
   target_link_libraries(${T_NAME} PRIVATE HDF5::HDF5 GTest::gtest GTest::gtest_main ${T_LIBS})
   bevelsim_warnings(${T_NAME})
   gtest_discover_tests(${T_NAME} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")

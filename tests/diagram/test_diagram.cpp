@@ -12,6 +12,7 @@
 #include <random>
 
 #include "bevelsim/diagram.hpp"
+#include "scratch.hpp"
 
 namespace dg = bevelsim::diagram;
 namespace fs = std::filesystem;
@@ -32,9 +33,7 @@ using dg::GridTestAccess;
 namespace {
 
 fs::path temp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("bevelsim_diagram_test_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d / name;
+  return bevelsim::test::scratch_dir("bevelsim_diagram_test") / name;
 }
 
 dg::Table table2(const std::vector<double>& x, const std::vector<double>& y, double (*f)(double, double)) {

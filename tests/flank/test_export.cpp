@@ -56,6 +56,7 @@ FlankGrid patch(MemberId m, FlankSide s, double angle, double outward_sign, int 
       g.axial.push_back(p.z());
       g.radius.push_back(std::hypot(p.x(), p.y()));
     }
+  for (int j = 0; j < cols; ++j) g.root_height.push_back(0.4e-3 * g.v[j] - 0.1e-3);
   g.max_meshing_residual = 3.25e-13;
   return g;
 }
@@ -235,6 +236,9 @@ TEST(FlankExport, Hdf5ReadsBackThroughTheAdapterAndOpensInH5py) {
         ASSERT_EQ(shape, (std::vector<std::size_t>{std::size_t(g.rows), std::size_t(g.cols)}));
         EXPECT_EQ(h5::read_dataset(f, grp + "/u", shape), g.u);
         EXPECT_EQ(h5::read_dataset(f, grp + "/v", shape), g.v);
+        ASSERT_EQ(g.root_height.size(), static_cast<std::size_t>(g.cols));
+        EXPECT_EQ(h5::read_dataset(f, grp + "/root_height", shape), g.root_height);
+        EXPECT_EQ(h5::read_attr_string(f, grp + "/root_height", "units"), "m");
         EXPECT_EQ(h5::read_attr_string(f, grp + "/points", "units"), "m");
         EXPECT_EQ(h5::read_attr_string(f, grp + "/modification", "units"), "m");
         for (std::size_t k = 0; k < g.points.size(); ++k) {

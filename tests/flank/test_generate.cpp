@@ -601,3 +601,44 @@ TEST(Generate, DerivedMembersHaveTheBlanksMeanNormalThickness) {
       EXPECT_NEAR(sum, std::numbers::pi * f.blank.mean_normal_module - f.blank.mean_normal_backlash, 4e-6) << file;
     }
 }
+
+// Where the slot bottom lies (FlankGrid::root_height). Reference: the closed form of docs/flanks.md ("Choice
+// of tau"): both cutter tip planes of the derived pair are normal to one cutter axis, so each generated root
+// line deviates from its ISO 23509 root cone by the angle (thetaf1 + thetaf2) / 2 about the mean point, the
+// slot bottom (thetaf1 + thetaf2) / 2 (R - Rm) above the cone at the cone distance R of a column, and not at
+// all for uniform depth. Within 1 um (measured 0.18 um on the spiral bevel set, 0.22 um on the hypoid gear);
+// 20 um on the hypoid's pinion (measured 14.2 um), which is cut by the mate placed at its offset assembly pose,
+// for which the closed form of an offset-free pair is only approximate.
+TEST(Generate, SlotBottomLiesOnTheGeneratingGearsRootLine) {
+  for (const char* file : {"spiral_bevel.toml", "hypoid_axle.toml"}) {
+    for (bool uniform : {false, true}) {
+      GearSet g = test::derived_example(file);
+      if (uniform) g.depth_form = DepthForm::uniform;
+      const Blank b = compute_blank(g);
+      FlankOptions o;
+      o.profile_points = 9;
+      o.face_points = 17;
+      o.include_fillet = false;
+      const GearSetFlanks f = generate_flanks(g, b, o);
+      const double tilt = uniform ? 0.0 : 0.5 * (b.pinion.dedendum_angle + b.gear.dedendum_angle);
+      if (!uniform) {
+        EXPECT_GT(tilt, 0.01);
+      }
+      for (MemberId m : {MemberId::pinion, MemberId::gear})
+        for (FlankSide side : {FlankSide::drive, FlankSide::coast}) {
+          const MemberBlank& mb = b.member(m);
+          const FlankGrid& grid = f.member(m).flank(side);
+          ASSERT_EQ(grid.root_height.size(), static_cast<std::size_t>(grid.cols));
+          double worst = 0.0;
+          for (int j = 0; j < grid.cols; ++j) {
+            const double R = mb.inner_cone_distance + 0.5 * (grid.v[j] + 1.0) * (mb.outer_cone_distance - mb.inner_cone_distance);
+            worst = std::max(worst, std::abs(grid.root_height[j] - tilt * (R - mb.mean_cone_distance)));
+          }
+          std::printf("%s%s %s %s: slot bottom off the root line by at most %.2f um\n", file, uniform ? " (uniform depth)" : "",
+                      name(m), side == FlankSide::drive ? "drive" : "coast", worst * 1e6);
+          const bool hypoid_pinion = b.offset != 0.0 && m == MemberId::pinion;
+          EXPECT_LT(worst, hypoid_pinion ? 20e-6 : 1e-6) << file << " " << name(m);
+        }
+    }
+  }
+}

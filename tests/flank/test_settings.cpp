@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "bevelsim/error.hpp"
 #include "bevelsim/flank.hpp"
 
 using namespace bevelsim;
@@ -260,6 +261,32 @@ TEST(Settings, ShallowSynthesizedToolIsBroughtToTheRoot) {
               before.root_excess * 1e6, shallow.root_excess * 1e6, after.root_excess * 1e6);
   EXPECT_GT(checked, (after.rows - nf) * after.cols / 2);
   EXPECT_LT(worst, 2e-9);
+}
+
+// A synthesized tool cut far below the root cone is refused, not deepened or kept: the derived mate's drive tool
+// made 2.5 mm deeper (deepen_tool: the flank stays, the slot bottom goes down by the depth; its root line
+// lies within +-0.69 mm of the cone, Generate.SlotBottomLiesOnTheGeneratingGearsRootLine) lies more than twice
+// the clearance (0.886 mm on this set) below the cone; 0.5 mm deeper it does not, and passes unchanged.
+TEST(Settings, SynthesizedToolCuttingFarBelowTheRootIsRefused) {
+  const GearSet g = spiral();
+  const Blank b = compute_blank(g);
+  const DerivedSet d0 = derive_settings(g, b);
+  const double clearance = b.pinion.mean_dedendum - b.gear.mean_addendum;
+  ASSERT_NEAR(clearance, 0.886e-3, 0.5e-6);
+  const bool outside = cut_by_outside_blade(MemberId::pinion, FlankSide::drive);
+  DerivedSet ok = d0, deep = d0;
+  deepen_tool(ok.pinion_machine, ok.pinion_cutter, 0.5e-3, outside, !outside);
+  deepen_tool(deep.pinion_machine, deep.pinion_cutter, 2.5e-3, outside, !outside);
+  const DerivedSet ok0 = ok;
+  reach_the_root(b, ok);
+  EXPECT_EQ(ok.pinion_machine.sliding_base, ok0.pinion_machine.sliding_base);
+  try {
+    reach_the_root(b, deep);
+    ADD_FAILURE() << "a slot 3.2 mm below the root cone was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "pinion.synthesis.drive");
+    EXPECT_NE(std::string(e.what()).find("below its root cone"), std::string::npos) << e.what();
+  }
 }
 
 // A tilted tool (its axis off the cradle axis; the synthesized face-hobbed pinion's) made deeper along its own

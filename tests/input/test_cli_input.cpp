@@ -31,9 +31,7 @@ unsigned marked_line(const std::string& text) {
   return 1;
 }
 fs::path scratch() {
-  const fs::path d = fs::temp_directory_path() / ("bevelsim-fixtures-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  return bevelsim::test::scratch_dir("bevelsim-fixtures");
 }
 void expect_one_line_error(const bevelsim::test::CliResult& r, const std::string& file) {
   EXPECT_EQ(r.status, 2) << r.err;

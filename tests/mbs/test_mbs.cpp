@@ -24,9 +24,7 @@ namespace {
 const fs::path kPlugin = BEVELSIM_MESH_PLUGIN;
 
 fs::path scratch() {
-  const fs::path d = fs::temp_directory_path() / ("bevelsim-mbs-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  return bevelsim::test::scratch_dir("bevelsim-mbs");
 }
 
 // A linear synthetic mesh with consistent kinematics: Σ = 90°, the mesh point on the gear radius

@@ -16,8 +16,7 @@ const fs::path kSource = BEVELSIM_SOURCE_DIR;
 const std::string kHost = BEVELSIM_MBS_HOST;
 
 fs::path scratch() {
-  const fs::path d = fs::temp_directory_path() / ("bevelsim-host-" + std::to_string(::getpid()));
-  fs::create_directories(d);
+  const fs::path d = bevelsim::test::scratch_dir("bevelsim-host");
   fs::copy_file(kSource / "data/scenarios/hypoid_axle_synthetic.h5", d / "hypoid_axle_synthetic.h5",
                 fs::copy_options::overwrite_existing);
   return d;

@@ -10,13 +10,13 @@
 
 #include "../../src/mbs/model.hpp"
 #include "bevelsim/diagram.hpp"
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 using namespace bevelsim;
 
 TEST(MbsModel, AnalyticJacobianMatchesFiniteDifferences) {
-  const fs::path dir = fs::temp_directory_path() / ("bevelsim-jac-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = bevelsim::test::scratch_dir("bevelsim-jac");
   diagram::SyntheticParams p;
   p.teeth_pinion = 11;
   p.teeth_gear = 41;

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include "scratch.hpp"
+
 namespace bevelsim::test {
 
 struct CliResult {
@@ -27,8 +29,7 @@ inline std::string slurp(const std::filesystem::path& p) {
 inline CliResult run(const std::string& command, int timeout_s = 60) {
   namespace fs = std::filesystem;
   static int counter = 0;
-  const fs::path dir = fs::temp_directory_path() / ("bevelsim-cli-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = scratch_dir("bevelsim-cli");
   const std::string tag = std::to_string(counter++);
   const fs::path out = dir / ("out" + tag), err = dir / ("err" + tag);
   const std::string cmd = "timeout " + std::to_string(timeout_s) + " " + command + " >" + out.string() + " 2>" +

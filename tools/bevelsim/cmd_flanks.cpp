@@ -130,6 +130,14 @@ int cmd_flanks(Args args) {
       std::snprintf(fits, sizeof fits, "%.4f / %.4f", fit * 1e6, fit_fillet * 1e6);
       std::printf("  %-7s %-6s %-22.3g %-36s %.2f ... %.2f\n", member_name(m), side_name(s), grid.max_meshing_residual, fits,
                   lo * 1e6, hi * 1e6);
+      if (const std::vector<double>& rh = grid.root_height; rh.size() >= 2 && rh.size() == grid.v.size()) {
+        // at v = 0 between the two columns around it
+        std::size_t j = 1;
+        while (j + 1 < rh.size() && grid.v[j] < 0.0) ++j;
+        const double t = (0.0 - grid.v[j - 1]) / (grid.v[j] - grid.v[j - 1]);
+        std::printf("    slot bottom above the root cone: %.3f (toe), %.3f (mean), %.3f mm (heel)\n", rh.front() * 1e3,
+                    (rh[j - 1] + t * (rh[j] - rh[j - 1])) * 1e3, rh.back() * 1e3);
+      }
       if (const auto& fold = grid.root_fold; fold.columns > 0)
         std::printf("    undercut next to the root at v = %.2f ... %.2f (toe -1, heel +1; %d of %d columns): the envelope of the "
                     "blade's lowest %.3f mm above the edge radius folds back %.2f um below the end of the edge radius (at v = "
