@@ -517,6 +517,12 @@ void turn(FlankGrid& g, double angle);
 /// Turns a member's two flanks (each by whole pitches, then both together) so that they bound tooth 1,
 /// centred on +x at the mean point; throws InputError for a pointed tooth.
 void place_tooth(MemberFlanks& f, const Blank& b);
+/// The mean normal tooth thickness of a member's tooth 1 (both flanks placed by place_tooth), m: where each
+/// flank crosses the mean circle (the pitch cone at the mean cone distance, on its continuous surface), the
+/// transverse arc between them on the mean pitch diameter times cos(mean spiral angle), as ISO 23509's smn
+/// (Blank's MemberBlank::mean_normal_thickness, with half the backlash taken off). Throws NumericalError where a
+/// flank does not cross the mean circle.
+double mean_normal_thickness(const MemberFlanks& f, const Blank& b);
 
 /// The pinion settings of local synthesis (docs/flanks.md, "Local synthesis"): for each flank with a
 /// target, the mate's settings and blade changed (radial setting, cradle angle, point radius, blade

@@ -46,6 +46,36 @@ double tangential(const V3& p, const V3& n) { return (V3::UnitZ().cross(p)).norm
 
 }  // namespace
 
+double mean_normal_thickness(const MemberFlanks& f, const Blank& b) {
+  const MemberBlank& mb = b.member(f.member);
+  const double Rm = mb.mean_cone_distance, dl = mb.pitch_angle;
+  const Eigen::Vector2d M(mb.pitch_apex + Rm * std::cos(dl), Rm * std::sin(dl));  // axial section (z, r)
+  // where a flank crosses the mean circle: Newton on the continuous surface's (u, v), from the mean node
+  auto angle_at_mean = [&](const FlankGrid& G) {
+    const FlankSurface S(G);
+    double u = 0.0, v = 0.0;
+    Eigen::Vector2d r(1.0, 1.0);
+    for (int it = 0; it < 40 && r.norm() > 1e-13; ++it) {
+      const FlankSurface::Eval e = S.at(u, v);
+      const V3& p = e.point;
+      const double rad = std::hypot(p.x(), p.y());
+      r = Eigen::Vector2d(p.z() - M(0), rad - M(1));
+      Eigen::Matrix2d J;
+      J << e.du.z(), e.dv.z(), (p.x() * e.du.x() + p.y() * e.du.y()) / rad, (p.x() * e.dv.x() + p.y() * e.dv.y()) / rad;
+      const Eigen::Vector2d d = J.fullPivLu().solve(r);
+      u -= d(0), v -= d(1);
+    }
+    if (!(r.norm() <= 1e-10))
+      throw NumericalError(std::string(member_name(f.member)) + ": the flank does not cross the mean circle (" +
+                           std::to_string(r.norm() * 1e3) + " mm off)");
+    const V3 p = S.at(u, v).point;
+    return std::atan2(p.y(), p.x());
+  };
+  const double smt = std::abs(std::remainder(angle_at_mean(f.drive) - angle_at_mean(f.coast), 2.0 * std::numbers::pi)) *
+                     0.5 * mb.mean_pitch_diameter;
+  return smt * std::cos(mb.mean_spiral_angle);
+}
+
 /// Turns the two flanks (each by whole pitches, then both together) so that they bound one tooth,
 /// tooth 1, centred on +x at the mean point; checks that the tooth is not pointed at the face cone.
 void place_tooth(MemberFlanks& f, const Blank& b) {

@@ -13,9 +13,11 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "../../src/core/hdf5_adapter.hpp"
 #include "../support/cli.hpp"
+#include "bevelsim/blank.hpp"
 #include "bevelsim/flank.hpp"
 
 using namespace bevelsim;
@@ -222,4 +224,44 @@ TEST(CliFlanks, SynthesizedExamplesReportTheirBearingContact) {
     }
     fs::remove_all(dir);
   }
+}
+
+// The summary's mean normal thicknesses and the warning for a member that does not fit its blank. Reference:
+// a face-milled gear's slot is as wide as its cutter's point width (outside minus inside point radius) plus
+// what the blade angles add with the depth, so narrowing the point width by d thickens the gear by d in the
+// normal section at the mean point (the cutter radius runs across the tooth there). The bundled spiral bevel
+// set's gear cutter (point width 2.8 mm) leaves the gear 0.400 mm thinner than the blank's smn2 (measured; the
+// derived pinion takes the rest of the pitch, so both get a warning): with 2.4 mm it fits within 5 um, and
+// neither member is warned about.
+TEST(FlanksCli, WarnsAboutAToothThicknessThatDoesNotFitTheBlank) {
+  auto gear_smn = [](const std::string& out) {
+    const std::size_t at = out.find("mean normal thickness:");
+    EXPECT_NE(at, std::string::npos) << out;
+    const std::size_t g = out.find("gear ", at);
+    return std::stod(out.substr(g + 5)) * 1e-3;
+  };
+  const std::string grid = " --profile-points 9 --face-points 13";
+  const fs::path dir = temp_dir();
+  const auto a = run(kCli + " flanks " + quote(kExample.string()) + " -o " + quote((dir / "a").string()) + grid, 300);
+  ASSERT_EQ(a.status, 0) << a.err;
+  EXPECT_NE(a.err.find("warning: the gear's mean normal thickness is 0.400 mm less than the blank's"), std::string::npos) << a.err;
+  EXPECT_NE(a.err.find("gear.cutter"), std::string::npos) << a.err;
+  EXPECT_NE(a.err.find("warning: the pinion's"), std::string::npos) << a.err;
+  std::ifstream in(kExample);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string toml = ss.str();
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"\"74.8 mm\"", "\"75.0 mm\""}, {"\"77.6 mm\"", "\"77.4 mm\""}}) {
+    const std::size_t p = toml.find(from);
+    ASSERT_NE(p, std::string::npos) << from;
+    toml.replace(p, from.size(), to);
+  }
+  std::ofstream(dir / "narrow.toml") << toml;
+  const auto b = run(kCli + " flanks " + quote((dir / "narrow.toml").string()) + " -o " + quote((dir / "b").string()) + grid, 300);
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_NEAR(gear_smn(b.out) - gear_smn(a.out), 0.4e-3, 5e-6);
+  EXPECT_EQ(b.err.find("warning"), std::string::npos) << b.err;
+  const GearSet g = load_gear_set(dir / "narrow.toml");
+  EXPECT_NEAR(gear_smn(b.out), compute_blank(g).gear.mean_normal_thickness, 5e-6);
+  fs::remove_all(dir);
 }

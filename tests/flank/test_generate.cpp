@@ -535,37 +535,17 @@ TEST(Generate, RootFoldOfTheEnvelopeIsMeasuredAtTheToe) {
 
 // The derived settings reproduce the blank's tooth thicknesses (issue 5 item 3: a user with only blank data
 // gets the gear set the blank describes). Reference: the mean normal circular tooth thickness smn of ISO
-// 23509 that the blank computes (its backlash jmn taken half from each member), measured here on the
-// generated flanks of tooth 1: where each flank crosses the mean circle (the pitch cone at Rm, found on the
-// flank's continuous surface by Newton on its axial section), the arc between the two flanks on that
-// circle is the mean transverse thickness smt, and smn = smt cos(betam) (ISO 23509's relation of the
-// normal and transverse sections at the mean point). Generated and Formate gears, spiral bevel and hypoid:
+// 23509 that the blank computes (its backlash jmn taken half from each member), measured on the generated
+// flanks of tooth 1 by flank::mean_normal_thickness: where each flank crosses the mean circle (the pitch cone
+// at Rm, found on the flank's continuous surface by Newton on its axial section), the arc between the two
+// flanks on that circle is the mean transverse thickness smt, and smn = smt cos(betam) (ISO 23509's relation
+// of the normal and transverse sections at the mean point). Generated and Formate gears, spiral bevel and hypoid:
 // within 3 um (measured 0.5-1.8 um; before, the mate pinion came out with the whole backlash, 56 and 69 um
 // thicker, and the Formate gear's deepened tool had moved both flanks, the gear 150 and 280 um thinner).
 TEST(Generate, DerivedMembersHaveTheBlanksMeanNormalThickness) {
   FlankOptions o;
   o.profile_points = 15;
   o.face_points = 31;
-  auto angle_at_mean = [](const FlankGrid& G, const MemberBlank& mb) {
-    const FlankSurface S(G);
-    const double Rm = mb.mean_cone_distance, dl = mb.pitch_angle;
-    const Eigen::Vector2d M(mb.pitch_apex + Rm * std::cos(dl), Rm * std::sin(dl));
-    double u = 0.0, v = 0.0;
-    Eigen::Vector2d f(1.0, 1.0);
-    for (int it = 0; it < 40 && f.norm() > 1e-13; ++it) {
-      const FlankSurface::Eval e = S.at(u, v);
-      const V3& p = e.point;
-      const double r = std::hypot(p.x(), p.y());
-      f = Eigen::Vector2d(p.z() - M(0), r - M(1));
-      Eigen::Matrix2d J;
-      J << e.du.z(), e.dv.z(), (p.x() * e.du.x() + p.y() * e.du.y()) / r, (p.x() * e.dv.x() + p.y() * e.dv.y()) / r;
-      const Eigen::Vector2d d = J.fullPivLu().solve(f);
-      u -= d(0), v -= d(1);
-    }
-    EXPECT_LT(f.norm(), 1e-12);
-    const V3 p = S.at(u, v).point;
-    return std::atan2(p.y(), p.x());
-  };
   // the bundled sets face milled, generated and Formate, and face hobbed with the spiral bevel set's gear
   // cutter (the pinion's backlash then in its blades' phases, one machine: the sum checks it)
   for (const char* file : {"spiral_bevel.toml", "hypoid_axle.toml"})
@@ -585,9 +565,7 @@ TEST(Generate, DerivedMembersHaveTheBlanksMeanNormalThickness) {
       double sum = 0.0;
       for (MemberId m : {MemberId::pinion, MemberId::gear}) {
         const MemberBlank& mb = f.blank.member(m);
-        const double smt = std::abs(angle_at_mean(f.member(m).drive, mb) - angle_at_mean(f.member(m).coast, mb)) *
-                           0.5 * mb.mean_pitch_diameter;
-        const double smn = smt * std::cos(mb.mean_spiral_angle);
+        const double smn = mean_normal_thickness(f.member(m), f.blank);
         sum += smn;
         std::printf("%s, %s gear, %s: smn %.4f mm (blank %.4f mm)\n", file,
                     variant == 1 ? "Formate" : variant == 0 ? "generated" : "face-hobbed generated", name(m), smn * 1e3,

@@ -47,6 +47,10 @@ constexpr const char* kHelp =
 
 const char* member_name(MemberId m) { return m == MemberId::pinion ? "pinion" : "gear"; }
 const char* side_name(FlankSide s) { return s == FlankSide::drive ? "drive" : "coast"; }
+// A member whose mean normal thickness is this far from the blank's gets a warning: the derived members
+// reproduce it within 2 um (Generate.DerivedMembersHaveTheBlanksMeanNormalThickness), so 25 um (a fifth of
+// the bundled sets' backlash) means a cutter or settings that do not fit the blank.
+constexpr double kThicknessWarning = 25e-6;
 
 }  // namespace
 
@@ -144,6 +148,32 @@ int cmd_flanks(Args args) {
                     "%.2f); the flank begins at the fold's cusp there and meets the fillet at a corner\n",
                     fold.v_lo, fold.v_hi, fold.columns, grid.cols, fold.blade * 1e3, fold.depth * 1e6, fold.v);
     }
+  }
+  // the tooth thicknesses at the mean point against the blank's (a given cutter may not fit the blank: e.g. a
+  // face-milling gear cutter taken as a face-hobbing head, whose two blades trace different epicycloids)
+  try {
+    double smn[2] = {0.0, 0.0};
+    for (MemberId m : {MemberId::pinion, MemberId::gear}) smn[m == MemberId::gear] = flank::mean_normal_thickness(f.member(m), f.blank);
+    const double jmn = std::numbers::pi * f.blank.mean_normal_module - smn[0] - smn[1];
+    std::printf("  mean normal thickness: pinion %.4f mm (blank %.4f), gear %.4f mm (blank %.4f); backlash jmn %.4f mm "
+                "(blank %.4f)\n",
+                smn[0] * 1e3, f.blank.pinion.mean_normal_thickness * 1e3, smn[1] * 1e3, f.blank.gear.mean_normal_thickness * 1e3,
+                jmn * 1e3, f.blank.mean_normal_backlash * 1e3);
+    for (MemberId m : {MemberId::pinion, MemberId::gear}) {
+      const double off = smn[m == MemberId::gear] - f.blank.member(m).mean_normal_thickness;
+      if (!(std::abs(off) > kThicknessWarning)) continue;
+      const std::string who = member_name(m);
+      const std::string why = m == MemberId::pinion && f.pinion.machine_derived
+                                  ? "it is derived as the gear's mate and takes what the gear leaves of the pitch"
+                                  : "its cutter or settings (" + who + ".cutter, " + who + ".machine) do not fit the blank";
+      std::fprintf(stderr,
+                   "bevelsim flanks: warning: the %s's mean normal thickness is %.3f mm %s than the blank's (%.4f mm): %s; "
+                   "the backlash is %.3f mm (the blank's %.3f mm)\n",
+                   who.c_str(), std::abs(off) * 1e3, off > 0.0 ? "more" : "less", f.blank.member(m).mean_normal_thickness * 1e3,
+                   why.c_str(), jmn * 1e3, f.blank.mean_normal_backlash * 1e3);
+    }
+  } catch (const NumericalError& e) {
+    std::printf("  mean normal thickness: not measured (%s)\n", e.what());
   }
   // the ease-off over the active flank, and apart from it over the pinion's fillet rows, where a negative
   // value means that the mate's tip region reaches into the fillet (interference), not a flank property
