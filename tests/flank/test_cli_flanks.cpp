@@ -19,6 +19,7 @@
 #include "../support/cli.hpp"
 #include "bevelsim/blank.hpp"
 #include "bevelsim/flank.hpp"
+#include "support/scratch.hpp"
 
 using namespace bevelsim;
 using namespace bevelsim::flank;
@@ -31,9 +32,10 @@ namespace {
 const fs::path kExample = fs::path(BEVELSIM_SOURCE_DIR) / "data/examples/spiral_bevel.toml";
 const std::string kCli = BEVELSIM_CLI;
 
+/// A fresh folder in this process's scratch folder (removed at exit, also after a failed assertion).
 fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() /
-                     ("bevelsim-cli-flanks-" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  const fs::path d = bevelsim::test::scratch_dir("bevelsim-cli-flanks") /
+                     std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
   fs::create_directories(d);
   return d;
 }
@@ -228,11 +230,11 @@ TEST(CliFlanks, SynthesizedExamplesReportTheirBearingContact) {
 
 // The summary's mean normal thicknesses and the warning for a member that does not fit its blank. Reference:
 // a face-milled gear's slot is as wide as its cutter's point width (outside minus inside point radius) plus
-// what the blade angles add with the depth, so narrowing the point width by d thickens the gear by d in the
+// what the blade angles add with the depth, so widening the point width by d thins the gear by d in the
 // normal section at the mean point (the cutter radius runs across the tooth there). The bundled spiral bevel
-// set's gear cutter (point width 2.8 mm) leaves the gear 0.400 mm thinner than the blank's smn2 (measured; the
-// derived pinion takes the rest of the pitch, so both get a warning): with 2.4 mm it fits within 5 um, and
-// neither member is warned about.
+// set's gear cutter (point width 2.4 mm) fits the blank's smn2 (within 5 um) and neither member is warned
+// about; with 2.8 mm (the example's cutter before, whose gear was 0.400 mm thinner than smn2) both are: the
+// gear naming its cutter, the derived pinion taking the rest of the pitch.
 TEST(FlanksCli, WarnsAboutAToothThicknessThatDoesNotFitTheBlank) {
   auto gear_smn = [](const std::string& out) {
     const std::size_t at = out.find("mean normal thickness:");
@@ -244,24 +246,23 @@ TEST(FlanksCli, WarnsAboutAToothThicknessThatDoesNotFitTheBlank) {
   const fs::path dir = temp_dir();
   const auto a = run(kCli + " flanks " + quote(kExample.string()) + " -o " + quote((dir / "a").string()) + grid, 300);
   ASSERT_EQ(a.status, 0) << a.err;
-  EXPECT_NE(a.err.find("warning: the gear's mean normal thickness is 0.400 mm less than the blank's"), std::string::npos) << a.err;
-  EXPECT_NE(a.err.find("gear.cutter"), std::string::npos) << a.err;
-  EXPECT_NE(a.err.find("warning: the pinion's"), std::string::npos) << a.err;
+  EXPECT_EQ(a.err.find("warning"), std::string::npos) << a.err;
+  EXPECT_NEAR(gear_smn(a.out), compute_blank(load_gear_set(kExample)).gear.mean_normal_thickness, 5e-6);
   std::ifstream in(kExample);
   std::stringstream ss;
   ss << in.rdbuf();
   std::string toml = ss.str();
-  for (const auto& [from, to] : {std::pair<std::string, std::string>{"\"74.8 mm\"", "\"75.0 mm\""}, {"\"77.6 mm\"", "\"77.4 mm\""}}) {
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"\"75.0 mm\"", "\"74.8 mm\""}, {"\"77.4 mm\"", "\"77.6 mm\""}}) {
     const std::size_t p = toml.find(from);
     ASSERT_NE(p, std::string::npos) << from;
     toml.replace(p, from.size(), to);
   }
-  std::ofstream(dir / "narrow.toml") << toml;
-  const auto b = run(kCli + " flanks " + quote((dir / "narrow.toml").string()) + " -o " + quote((dir / "b").string()) + grid, 300);
+  std::ofstream(dir / "wide.toml") << toml;
+  const auto b = run(kCli + " flanks " + quote((dir / "wide.toml").string()) + " -o " + quote((dir / "b").string()) + grid, 300);
   ASSERT_EQ(b.status, 0) << b.err;
-  EXPECT_NEAR(gear_smn(b.out) - gear_smn(a.out), 0.4e-3, 5e-6);
-  EXPECT_EQ(b.err.find("warning"), std::string::npos) << b.err;
-  const GearSet g = load_gear_set(dir / "narrow.toml");
-  EXPECT_NEAR(gear_smn(b.out), compute_blank(g).gear.mean_normal_thickness, 5e-6);
+  EXPECT_NEAR(gear_smn(a.out) - gear_smn(b.out), 0.4e-3, 5e-6);
+  EXPECT_NE(b.err.find("warning: the gear's mean normal thickness is 0.4"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find("gear.cutter"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find("warning: the pinion's"), std::string::npos) << b.err;
   fs::remove_all(dir);
 }

@@ -16,6 +16,7 @@
 #include "../../src/core/hdf5_adapter.hpp"
 #include "../support/cli.hpp"
 #include "bevelsim/flank.hpp"
+#include "support/scratch.hpp"
 
 using namespace bevelsim;
 using namespace bevelsim::flank;
@@ -24,9 +25,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// A fresh folder in this process's scratch folder (removed at exit, also after a failed assertion).
 fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() /
-                     ("bevelsim-export-" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  const fs::path d = bevelsim::test::scratch_dir("bevelsim-export") /
+                     std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
   fs::create_directories(d);
   return d;
 }

@@ -570,8 +570,9 @@ TEST(Generate, DerivedMembersHaveTheBlanksMeanNormalThickness) {
         std::printf("%s, %s gear, %s: smn %.4f mm (blank %.4f mm)\n", file,
                     variant == 1 ? "Formate" : variant == 0 ? "generated" : "face-hobbed generated", name(m), smn * 1e3,
                     mb.mean_normal_thickness * 1e3);
-        // the face-hobbed gear's thickness is the given cutter's (its point radii were made for face milling:
-        // 354 um (spiral bevel) and -107 um (hypoid) off the blank's smn2), the pinion's the rest less jmn
+        // the face-hobbed gear's thickness is the given cutter's (the spiral bevel set's face-milling cutter,
+        // whose point radii were made for face milling: 44 um (spiral bevel) and 507 um (hypoid) thicker than the
+        // blank's smn2), the pinion's the rest less jmn
         if (variant != 2) {
           EXPECT_NEAR(smn, mb.mean_normal_thickness, 3e-6) << file << " " << name(m);
         }

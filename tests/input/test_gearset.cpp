@@ -40,7 +40,7 @@ TEST(GearSet, HypoidExampleValues) {
   EXPECT_DOUBLE_EQ(g.modifications[0].amplitude, 25e-6);
   EXPECT_FALSE(g.pinion.cutter.has_value());
   ASSERT_TRUE(g.gear.cutter.has_value());
-  EXPECT_NEAR(g.gear.cutter->outside.point_radius - g.gear.cutter->inside.point_radius, 2.8e-3, 1e-15);
+  EXPECT_NEAR(g.gear.cutter->outside.point_radius - g.gear.cutter->inside.point_radius, 2.85e-3, 1e-15);  // point width
   EXPECT_EQ(g.diagrams.V.points, 5);
   EXPECT_DOUBLE_EQ(g.diagrams.alpha.max, 0.05 * pi / 180.0);
   const auto d = derived(g);
