@@ -179,8 +179,15 @@ struct GearSet {
   double pinion_speed = 0.0; ///< rad/s (operating point)
   DiagramRanges diagrams;
 
+  /// Where each key and table written in the file stands (dotted paths, e.g. "pinion.synthesis.drive"; array
+  /// items not included): for the messages of later stages.
+  std::map<std::string, SourceLocation> locations;
+
   double ratio() const { return static_cast<double>(gear.teeth) / pinion.teeth; }
   const Material& material_of(MemberId m) const;
+  /// The place in the file of `key` or, where the file does not write it (a derived or defaulted value), of the
+  /// nearest table around it that it writes; the file alone where neither is written (or the set is not from a file).
+  SourceLocation location_of(const std::string& key) const;
 };
 
 /// The schema of gear-set files (the key reference is generated from it).

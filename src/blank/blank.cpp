@@ -30,8 +30,8 @@ std::string deg(double v) { return units::format_number(v * kDeg) + " deg"; }
 
 [[noreturn]] void fail(const GearSet& g, const std::string& key, const std::string& value, const std::string& problem,
                        const std::string& allowed = {}) {
-  // The gear set carries no line numbers per key; the message names the file and the key.
-  throw InputError(SourceLocation{g.source.string(), 0, 0}, key, value, problem, allowed);
+  // the line of the key, or of the table around it, where the file writes one (GearSet::location_of)
+  throw InputError(g.location_of(key), key, value, problem, allowed);
 }
 
 const char* name(MemberId m) { return m == MemberId::pinion ? "pinion" : "gear"; }

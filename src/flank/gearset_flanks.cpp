@@ -129,10 +129,10 @@ GearSetFlanks naming_the_file(const GearSet& g, F&& f) {
   try {
     return f();
   } catch (const InputError& e) {
-    if (!e.where().file.empty() || g.source.empty()) throw;
-    SourceLocation where = e.where();
-    where.file = g.source.string();
-    throw InputError(where, e.key(), e.value(), e.problem(), e.allowed());
+    const SourceLocation& w = e.where();
+    if (g.source.empty() || w.line > 0 || (!w.file.empty() && w.file != g.source.string())) throw;  // another file's
+    // the line of the key, or of the table around it, where the file writes one (GearSet::location_of)
+    throw InputError(g.location_of(e.key()), e.key(), e.value(), e.problem(), e.allowed());
   }
 }
 

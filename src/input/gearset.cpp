@@ -375,11 +375,31 @@ const std::vector<input::Field>& gear_set_schema() {
   return s;
 }
 
+namespace {
+/// GearSet::locations: every key and table written in the file (defaulted ones have no place), array items not.
+void record_locations(const input::Node& n, const std::string& path, std::map<std::string, SourceLocation>& out) {
+  if (!path.empty() && !n.defaulted && n.where.line > 0) out.emplace(path, n.where);
+  if (n.kind != input::Node::Kind::table) return;
+  for (const auto& [k, child] : n.members) record_locations(child, path.empty() ? k : path + "." + k, out);
+}
+}  // namespace
+
+SourceLocation GearSet::location_of(const std::string& key) const {
+  for (std::string k = key; !k.empty();) {
+    if (const auto it = locations.find(k); it != locations.end()) return it->second;
+    const std::size_t dot = k.rfind('.');
+    if (dot == std::string::npos) break;
+    k.resize(dot);
+  }
+  return SourceLocation{source.string(), 0, 0};
+}
+
 GearSet gear_set_from(const input::Node& validated, const std::filesystem::path& source) {
   const Record root(validated, "");
   const input::FileHeader head = input::read_header(root, 1, 0);
   GearSet g;
   g.source = source;
+  record_locations(validated, "", g.locations);
   g.name = head.name;
   g.description = head.description;
 

@@ -3,6 +3,7 @@
 // file), a measured topography given relative to a copy of the bundled example, and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -187,7 +188,9 @@ TEST(FlanksCli, BadInputExitsWithStatusTwoAndTheFileLineMessage) {
     std::ofstream(tilted) << text;
     r = run(kCli + " flanks " + quote(tilted.string()) + " -o " + quote((dir / "tilted").string()));
     EXPECT_EQ(r.status, 2) << r.err;
-    EXPECT_EQ(r.err.rfind(tilted.string() + ": error: pinion.machine", 0), 0u) << r.err;
+    // at the line of [pinion], where the absent [pinion.machine] belongs (GearSet::location_of)
+    const int pinion_line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(text.find("\n[pinion]\n") + 1), '\n'));
+    EXPECT_EQ(r.err.rfind(tilted.string() + ":" + std::to_string(pinion_line) + ":1: error: pinion.machine", 0), 0u) << r.err;
     EXPECT_FALSE(fs::exists(dir / "tilted" / "flanks.h5"));
   }
   fs::remove_all(dir);
@@ -264,5 +267,34 @@ TEST(FlanksCli, WarnsAboutAToothThicknessThatDoesNotFitTheBlank) {
   EXPECT_NE(b.err.find("warning: the gear's mean normal thickness is 0.4"), std::string::npos) << b.err;
   EXPECT_NE(b.err.find("gear.cutter"), std::string::npos) << b.err;
   EXPECT_NE(b.err.find("warning: the pinion's"), std::string::npos) << b.err;
+  fs::remove_all(dir);
+}
+
+// A later stage's refusal names the line of its key in the gear-set file (GearSet::location_of): the bundled
+// synthesized set with a drive path along the contact lines, which the synthesis refuses at
+// pinion.synthesis.drive.path_angle, gets "file:line:column" of that key.
+TEST(FlanksCli, LaterStageErrorsNameTheLineOfTheirKey) {
+  const fs::path src = fs::path(BEVELSIM_SOURCE_DIR) / "data/examples/spiral_bevel_synthesized.toml";
+  std::ifstream in(src);
+  std::string toml, line;
+  int at = 0, n = 0;
+  bool in_drive = false;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.rfind("[", 0) == 0) in_drive = line.rfind("[pinion.synthesis.drive]", 0) == 0;
+    if (in_drive && line.rfind("path_angle", 0) == 0) {
+      line = "path_angle = \"88 deg\"";
+      at = n;
+    }
+    toml += line + "\n";
+  }
+  ASSERT_GT(at, 0);
+  const fs::path dir = temp_dir();
+  std::ofstream(dir / "set.toml") << toml;
+  const auto r = run(kCli + " flanks " + quote((dir / "set.toml").string()) + " -o " + quote((dir / "out").string()), 300);
+  EXPECT_EQ(r.status, 2) << r.err;
+  const std::string want = (dir / "set.toml").string() + ":" + std::to_string(at) + ":";
+  EXPECT_EQ(r.err.rfind(want, 0), 0u) << r.err << " (wanted " << want << ")";
+  EXPECT_NE(r.err.find("pinion.synthesis.drive.path_angle"), std::string::npos) << r.err;
   fs::remove_all(dir);
 }
