@@ -168,8 +168,8 @@ struct FlankGrid {
   std::vector<Region> regions;
   std::vector<double> modification;         ///< m, the sum of the modifications added along -normal
   double max_meshing_residual = 0.0;        ///< relative residual of the equation of meshing
-  /// Largest height of the slot bottom above the root cone beyond the clearance, m (<= 0: the cutter
-  /// reaches the root everywhere); FlankOptions::check_root fails when it is positive.
+  /// Largest height of the slot bottom above the root cone beyond the clearance (root_clearance), m (<= 0:
+  /// the cutter reaches the root everywhere); FlankOptions::check_root fails when it is positive.
   double root_excess = 0.0;
   /// Per column: the height of the slot bottom (the blade tip's envelope, s = s_min) above the root cone
   /// in the axial section, m (negative: cut deeper than the root cone; NaN where it has no solution).
@@ -194,6 +194,10 @@ struct FlankGrid {
   // centred on +x (generate_flanks); the machine at `parameters` gives the points turned back by it.
   double phase = 0.0;
 };
+
+/// The clearance below member m's root cone: its mean dedendum less the mate's mean addendum (>= 0), m; the
+/// slot bottom may stay this far above the root cone (FlankGrid::root_excess).
+double root_clearance(const Blank& b, MemberId m);
 
 /// Both flanks of tooth 1 of one member.
 struct MemberFlanks {

@@ -241,6 +241,11 @@ Solution solve_node(const NodeProblem& P, V3 x) {
 
 }  // namespace
 
+double root_clearance(const Blank& b, MemberId m) {
+  const MemberBlank& other = b.member(m == MemberId::pinion ? MemberId::gear : MemberId::pinion);
+  return std::max(b.member(m).mean_dedendum - other.mean_addendum, 0.0);
+}
+
 FlankGrid generate_flank(const Blank& b, MemberId m, FlankSide side, const Machine& machine, const FlankOptions& opt) {
   const MemberBlank& mb = b.member(m);
   const std::string who = member_name(m);
@@ -544,8 +549,7 @@ FlankGrid generate_flank(const Blank& b, MemberId m, FlankSide side, const Machi
   // The slot bottom (s = s_min) must reach the root cone: more than the clearance above it leaves
   // material that the mate's tip meets ("cutter cannot reach the root").
   {
-    const MemberBlank& other = b.member(m == MemberId::pinion ? MemberId::gear : MemberId::pinion);
-    const double clearance = std::max(mb.mean_dedendum - other.mean_addendum, 0.0);
+    const double clearance = root_clearance(b, m);
     const V2 nr(-std::sin(lay.root_angle), std::cos(lay.root_angle));
     g.root_excess = -std::numeric_limits<double>::infinity();
     g.root_height.assign(cols, std::numeric_limits<double>::quiet_NaN());

@@ -430,8 +430,7 @@ void reach_the_root(const Blank& b, DerivedSet& d) {
       if (e <= 0.0) {
         // nor far below it: a slot cut deeper than the root cone by twice the clearance weakens the tooth's root
         // (the mate's own root line lies within the clearance of the cone, docs/flanks.md "Choice of tau")
-        const MemberBlank& mb = b.pinion;
-        const double clearance = std::max(mb.mean_dedendum - b.gear.mean_addendum, 0.0);
+        const double clearance = root_clearance(b, MemberId::pinion);
         double lowest = 0.0;
         for (double h : trial.root_height)
           if (std::isfinite(h)) lowest = std::min(lowest, h);

@@ -661,6 +661,8 @@ struct Residuals {
   Eigen::Index thickness_residuals() const { return one_tooth ? 0 : static_cast<Eigen::Index>(sides.size()); }
   Eigen::Index block(const SideData& s) const { return path && s.target ? kPathResiduals : kLocalResiduals; }
   Eigen::Index root_residuals() const { return one_tooth ? 2 + 2 * static_cast<Eigen::Index>(sides.size()) : 0; }
+  /// m per unit of the root residuals (local stage, path stage)
+  static double root_unit_of(bool path_stage) { return path_stage ? 25e-6 : 50e-6; }
   Eigen::Index size() const {
     Eigen::Index n = thickness_residuals() + root_residuals();
     for (const SideData* s : sides) n += block(*s);
@@ -689,16 +691,16 @@ struct Residuals {
       if (!one_tooth) r(static_cast<Eigen::Index>(i)) = (gap - s.mean_gap) / unit;
     }
     if (root_residuals() > 0) {
-      const double root_unit = path ? 25e-6 : 50e-6;
-      const double clearance = std::max(b.pinion.mean_dedendum - b.gear.mean_addendum, 0.0);
+      const double root_unit = root_unit_of(path);
+      const double clearance = root_clearance(b, MemberId::pinion);
       double mean[2] = {0.0, 0.0};
       for (const SideData* s : sides) {
         const std::vector<double>& h = trial.flank(s->side).root_height;
-        for (int e = 0; e < 2; ++e) mean[e] += ((e == 0 ? h.front() : h.back()) - s->root[e]) / static_cast<double>(sides.size());
         if (!std::all_of(h.begin(), h.end(), [](double x) { return std::isfinite(x); })) {
           failure = std::string("the slot bottom of the ") + side_name(s->side) + " flank has no envelope";
           return false;
         }
+        for (int e = 0; e < 2; ++e) mean[e] += ((e == 0 ? h.front() : h.back()) - s->root[e]) / static_cast<double>(sides.size());
         const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
         r(at++) = std::max(*hi - 0.9 * clearance, 0.0) / root_unit;
         r(at++) = std::max(std::min({s->root[0], s->root[1], 0.0}) - 0.5 * clearance - *lo, 0.0) / root_unit;
@@ -761,7 +763,7 @@ void accept_path(const Residuals& res, Trial&& trial, const Eigen::VectorXd& x, 
   // what is left off is the slot bottom's (Residuals::root_residuals)
   throw InputError({}, "pinion.synthesis", "(given)",
                    "the face-hobbed pinion's settings for this bearing contact cannot keep the slot bottom at the root "
-                   "cone (" + std::to_string(r.tail(res.root_residuals()).lpNorm<Eigen::Infinity>() * 25e-3).substr(0, 5) +
+                   "cone (" + std::to_string(r.tail(res.root_residuals()).lpNorm<Eigen::Infinity>() * Residuals::root_unit_of(res.path) * 1e3).substr(0, 5) +
                        " mm off)",
                    "a bearing contact nearer the conjugate one (a longer ellipse, a smaller te_amplitude)");
 }
